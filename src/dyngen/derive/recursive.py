@@ -16,6 +16,7 @@ from ..model import JointType, Robot
 from ..rigid_body import ZERO_INERTIA, rotated_about_z
 from . import Dynamics, Method
 from .common import forward_dynamics, friction_torques, kinetic_energy
+from .grouping import grouped_bodies
 
 
 def regressor(robot: Robot, sym: Symbols):
@@ -26,14 +27,16 @@ def regressor(robot: Robot, sym: Symbols):
 
 def derive(robot: Robot, sym: Symbols) -> Dynamics:
     graph = sym.graph
-    bodies = joint_chain(robot, sym)
+    gravity_vector = sym.vector(robot.gravity)
+    ungrouped = joint_chain(robot, sym)
+    bodies = grouped_bodies(ungrouped, gravity_vector)
     motions = [joint_motion(graph, b, q) for b, q in zip(bodies, sym.q, strict=True)]
     zeros = (0.0,) * robot.dof
-    gravity_vector = sym.vector(robot.gravity)
     friction = friction_torques(robot, sym)
     rigid_tau = rnea(graph, bodies, motions, sym.qd, sym.qdd, gravity_vector)
     tau = tuple(t + f for t, f in zip(rigid_tau, friction, strict=True))
-    gravity, potential = gravity_and_potential(graph, bodies, motions, gravity_vector)
+    gravity, _ = gravity_and_potential(graph, bodies, motions, gravity_vector)
+    _, potential = gravity_and_potential(graph, ungrouped, motions, gravity_vector)
     coriolis = rnea(graph, bodies, motions, sym.qd, zeros, ZERO3)
     bias = rnea(graph, bodies, motions, sym.qd, zeros, gravity_vector)  # C q̇ + G in one pass
     b = crba(graph, bodies, motions, sym.q)

@@ -1,0 +1,80 @@
+"""Grouped inertial parameters: the same τ(q, q̇, q̈) from bodies with fewer non-zero entries.
+
+Khalil & Dombre's grouping rules, applied to the numbers before the recursive algorithms see
+them. Part of body j's inertia does not notice joint j's own motion: for a revolute joint
+the part P_j = (m, (0, 0, h_z), diag(I_yy, I_yy, 0)) is invariant under Rz(q_j), and for a
+prismatic joint the rotational part P_j = (0, 0, I_O) is invariant under Tz(q_j). Carrying
+P_j on body j − 1 (placed by the constant transform F_{j−1} → F_j at q_j = 0) changes
+neither T nor U, so B, C, G and τ are unchanged while I_yy, h_z and m of body j (or its
+I_O) become exact zeros that the graph folds away. Bodies are visited tip to base, so
+what body j receives is grouped again. Body 1 hangs on the fixed base: its invariant part
+only adds a constant to U and is dropped, and of the rest only I_zz (and h_x, h_y unless
+gravity is along its axis) reaches τ for a revolute joint, only m for a prismatic one.
+
+U changes by a constant, so the potential energy is computed from the ungrouped bodies.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import replace
+
+from ..kinematics import Body
+from ..linalg import ZERO3, Vec3, tmatvec
+from ..model import JointType
+from ..rigid_body import ZERO_INERTIA, SpatialInertia
+
+
+def invariant_part(joint: JointType, inertia: SpatialInertia) -> SpatialInertia:
+    """P_j: the part of body j's inertia that joint j's own motion leaves unchanged."""
+    if joint is JointType.PRISMATIC:
+        return SpatialInertia(0.0, ZERO3, inertia.inertia)
+    iyy = inertia.inertia[1][1]
+    return SpatialInertia(
+        inertia.mass,
+        (0.0, 0.0, inertia.first_moment[2]),
+        ((iyy, 0.0, 0.0), (0.0, iyy, 0.0), (0.0, 0.0, 0.0)),
+    )
+
+
+def _minus(a: SpatialInertia, b: SpatialInertia) -> SpatialInertia:
+    """a − b entry by entry; entries equal by construction become exact zeros."""
+
+    def sub(x, y):
+        return 0.0 if x is y else x - y
+
+    return SpatialInertia(
+        sub(a.mass, b.mass),
+        tuple(sub(x, y) for x, y in zip(a.first_moment, b.first_moment, strict=True)),  # type: ignore[arg-type]
+        tuple(
+            tuple(sub(x, y) for x, y in zip(ra, rb, strict=True))
+            for ra, rb in zip(a.inertia, b.inertia, strict=True)
+        ),  # type: ignore[arg-type]
+    )
+
+
+def _gravity_along_axis(body: Body, gravity: Vec3) -> bool:
+    """True when gravity is known to be parallel to the first joint's (fixed) axis."""
+    gx, gy, _ = tmatvec(body.placement[0], gravity)
+    return all(isinstance(x, float | int) and x == 0 for x in (gx, gy))
+
+
+def grouped_bodies(bodies: Sequence[Body], gravity: Vec3) -> list[Body]:
+    """The chain with every P_j moved onto its parent (see the module docstring)."""
+    inertias = [b.inertia for b in bodies]
+    for j in reversed(range(1, len(bodies))):
+        part = invariant_part(bodies[j].joint, inertias[j])
+        inertias[j] = _minus(inertias[j], part)
+        inertias[j - 1] = inertias[j - 1] + part.moved(*bodies[j].placement)
+    if bodies:
+        first, inertia = bodies[0], inertias[0]
+        if first.joint is JointType.PRISMATIC:  # ω = 0: T = ½ m q̇², U = −m gᵀ p + const
+            inertias[0] = replace(ZERO_INERTIA, mass=inertia.mass)
+        else:  # ω = z q̇, v_O = 0: T = ½ I_zz q̇², U = −gᵀ R h + const
+            hx, hy, _ = inertia.first_moment
+            if _gravity_along_axis(first, gravity):
+                hx = hy = 0.0
+            inertias[0] = SpatialInertia(
+                0.0, (hx, hy, 0.0), ((0.0,) * 3, (0.0,) * 3, (0.0, 0.0, inertia.inertia[2][2]))
+            )
+    return [replace(b, inertia=i) for b, i in zip(bodies, inertias, strict=True)]

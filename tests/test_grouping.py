@@ -1,0 +1,66 @@
+"""Grouped inertial parameters leave the dynamics unchanged and zero what they promise."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import yaml
+
+from dyngen.derive.grouping import grouped_bodies
+from dyngen.derive.recursive import crba, gravity_and_potential, rnea
+from dyngen.expr import ExprGraph, evaluate
+from dyngen.kinematics import Symbols, joint_chain, joint_motion
+from dyngen.load import parse_robot
+from dyngen.model import JointType
+from dyngen.reference import random_robot_dict
+
+
+def chains(seed: int, dof: int, gravity: bool):
+    rng = np.random.default_rng(seed)
+    data = random_robot_dict(rng, dof, "standard" if seed % 2 else "modified")
+    data["gravity"] = [1.5, -2.5, -9.0] if gravity else [0.0, 0.0, -9.81]  # oblique or along z
+    robot = parse_robot(yaml.safe_dump(data)).robot
+    sym = Symbols.create(ExprGraph(), robot)
+    plain = joint_chain(robot, sym)
+    return robot, sym, plain, grouped_bodies(plain, sym.vector(robot.gravity))
+
+
+@pytest.mark.parametrize("gravity", [False, True])
+@pytest.mark.parametrize("seed, dof", [(1, 1), (2, 2), (3, 4), (4, 6), (5, 7)])
+def test_grouped_chain_has_the_same_dynamics(seed, dof, gravity):
+    """τ, B and G from the grouped bodies equal those of the robot file's, to round-off."""
+    robot, sym, plain, grouped = chains(seed, dof, gravity)
+    g = sym.graph
+    gvec = sym.vector(robot.gravity)
+    outputs = []
+    for bodies in (plain, grouped):
+        motions = [joint_motion(g, b, q) for b, q in zip(bodies, sym.q, strict=True)]
+        tau = rnea(g, bodies, motions, sym.qd, sym.qdd, gvec)
+        mass = [x for row in crba(g, bodies, motions, sym.q) for x in row]
+        gravity_torque, _ = gravity_and_potential(g, bodies, motions, gvec)
+        outputs.append([*tau, *mass, *gravity_torque])
+    rng = np.random.default_rng(seed + 50)
+    for _ in range(5):
+        values = {s.value: float(rng.uniform(-2, 2)) for s in (*sym.q, *sym.qd, *sym.qdd)}
+        a, b = (np.array(evaluate(o, values)) for o in outputs)
+        scale = max(1.0, np.abs(a).max())
+        assert np.abs(a - b).max() <= 1e-12 * scale
+
+
+def test_grouping_zeros_the_invariant_parts():
+    _, _, plain, grouped = chains(4, 6, gravity=False)
+    for j, (before, after) in enumerate(zip(plain, grouped, strict=True)):
+        inertia = after.inertia
+        if j == 0:
+            if after.joint is JointType.REVOLUTE:
+                assert inertia.mass == 0.0 and inertia.first_moment[2] == 0.0
+                assert [
+                    inertia.inertia[r][c] for r in range(3) for c in range(3) if (r, c) != (2, 2)
+                ] == [0.0] * 8
+            else:
+                assert inertia.mass == before.inertia.mass and inertia.inertia == ((0.0,) * 3,) * 3
+        elif after.joint is JointType.REVOLUTE:
+            assert inertia.mass == 0.0 and inertia.first_moment[2] == 0.0
+            assert inertia.inertia[1][1] == 0.0
+        else:
+            assert inertia.inertia == ((0.0,) * 3,) * 3
