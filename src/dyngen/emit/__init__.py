@@ -103,7 +103,11 @@ def render(target: Target, unit: CodeUnit) -> dict[str, str]:
     if target in (Target.LATEX, Target.MARKDOWN):
         return _render_equations(target, unit)
     env = _environment()
-    printer = CPrinter(unit.precision) if target is Target.C else NumpyPrinter()
+    printer = (
+        CPrinter(unit.precision, f"{unit.prefix.upper()}_FMA")
+        if target is Target.C
+        else NumpyPrinter()
+    )
     context = {
         "robot": unit.robot,
         "prefix": unit.prefix,

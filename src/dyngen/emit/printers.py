@@ -37,6 +37,10 @@ class Printer:
     def sign(self, argument: str) -> str:
         raise NotImplementedError
 
+    def fused(self, a: str, b: str, c: str) -> str | None:
+        """a·b + c as one fused multiply–add, or None where the target has none."""
+        return None
+
     def term(self, t: Term) -> str:
         return self._print(t)[0]
 
@@ -57,12 +61,29 @@ class Printer:
             return self.sign(self._operand(t.args[0], _ATOM)), _ATOM
         if t.op == NEG:
             return "-" + self._operand(t.args[0], _PRECEDENCE[MUL]), _PRECEDENCE[NEG]
+        if t.op in (ADD, SUB):
+            text = self._fused(t)
+            if text is not None:
+                return text, _ATOM
         left_min = _PRECEDENCE[t.op]
         right_min = left_min + 1  # keep a - (b - c), a*(b*c) as the graph computes them
         text = (
             self._operand(t.args[0], left_min) + _SYMBOL[t.op] + self._operand(t.args[1], right_min)
         )
         return text, _PRECEDENCE[t.op]
+
+    def _fused(self, t: Op) -> str | None:
+        """x·y ± c, c + x·y and c − x·y (an inlined product on either side) as a fused call."""
+        left, right = t.args
+        if isinstance(left, Op) and left.op == MUL:
+            x, y = left.args
+            c = self.term(right) if t.op == ADD else "-" + self._operand(right, _ATOM)
+            return self.fused(self.term(x), self.term(y), c)
+        if isinstance(right, Op) and right.op == MUL:
+            x, y = right.args
+            xs = self.term(x) if t.op == ADD else "-" + self._operand(x, _ATOM)
+            return self.fused(xs, self.term(y), self.term(left))
+        return None
 
     def _operand(self, t: Term, minimum: int) -> str:
         text, precedence = self._print(t)
@@ -76,10 +97,11 @@ class CPrinter(Printer):
     nothing is silently promoted to double.
     """
 
-    def __init__(self, precision: str = "double"):
+    def __init__(self, precision: str = "double", fma: str | None = None):
         if precision not in ("double", "float"):
             raise ValueError(f"unknown precision {precision!r}")
         self.precision = precision
+        self.fma = fma  # name of the generated file's fused multiply-add macro, if any
 
     def literal(self, value: float) -> str:
         if self.precision == "double":
@@ -101,6 +123,9 @@ class CPrinter(Printer):
 
     def call(self, function: str, argument: str) -> str:
         return f"{function}{'f' if self.precision == 'float' else ''}({argument})"
+
+    def fused(self, a: str, b: str, c: str) -> str | None:
+        return f"{self.fma}({a}, {b}, {c})" if self.fma else None
 
     def sign(self, argument: str) -> str:
         zero = self.literal(0.0)
