@@ -1,18 +1,20 @@
-"""Grouped inertial parameters leave the dynamics unchanged and zero what they promise."""
+"""The recursive route's building blocks: grouped inertial parameters leave the dynamics
+unchanged and zero what they promise; the O(n²) Christoffel algorithm gives the reference's C."""
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
 import yaml
+from conftest import assert_close
 
 from dyngen.derive.grouping import grouped_bodies
-from dyngen.derive.recursive import crba, gravity_and_potential, rnea
+from dyngen.derive.recursive import christoffel_matrix, crba, gravity_and_potential, rnea
 from dyngen.expr import ExprGraph, evaluate
 from dyngen.kinematics import Symbols, joint_chain, joint_motion
 from dyngen.load import parse_robot
 from dyngen.model import JointType
-from dyngen.reference import random_robot_dict
+from dyngen.reference import ReferenceRobot, random_robot_dict
 
 
 def chains(seed: int, dof: int, gravity: bool):
@@ -64,3 +66,26 @@ def test_grouping_zeros_the_invariant_parts():
             assert inertia.inertia[1][1] == 0.0
         else:
             assert inertia.inertia == ((0.0,) * 3,) * 3
+
+
+@pytest.mark.parametrize("joints", ["revolute", "prismatic", None])
+@pytest.mark.parametrize("seed", [21, 22])
+def test_recursive_christoffel_matches_reference(seed, joints):
+    """The O(n²) Christoffel algorithm alone (not only when --method auto picks it) against
+    the reference's C from finite differences of its own B (tolerance as test_dynamics)."""
+    rng = np.random.default_rng(seed)
+    data = random_robot_dict(rng, 5, "modified" if seed % 2 else "standard", joints)
+    text = yaml.safe_dump(data)
+    robot = parse_robot(text).robot
+    sym = Symbols.create(ExprGraph(), robot)
+    g = sym.graph
+    bodies = grouped_bodies(joint_chain(robot, sym), sym.vector(robot.gravity))
+    motions = [joint_motion(g, b, q) for b, q in zip(bodies, sym.q, strict=True)]
+    matrix = christoffel_matrix(g, bodies, motions, sym.qd, sym.q)
+    flat = [x for row in matrix for x in row]
+    reference = ReferenceRobot.from_yaml(text)
+    for _ in range(3):
+        q, qd = rng.uniform(-2, 2, (2, robot.dof))
+        values = {s.value: float(x) for s, x in zip((*sym.q, *sym.qd), (*q, *qd), strict=True)}
+        actual = np.array(evaluate(flat, values)).reshape(robot.dof, robot.dof)
+        assert_close(actual, reference.coriolis_matrix(q, qd), 1e-7, "Christoffel C")

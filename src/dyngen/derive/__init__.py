@@ -4,8 +4,10 @@ Two routes give the same quantities and are checked against each other in the te
 
 * :mod:`.lagrange` — the textbook route: B from the links' geometric Jacobians, C from the
   Christoffel symbols of B, G = ∂U/∂q;
-* :mod:`.recursive` — Newton–Euler for τ, G and C q̇, composite rigid bodies for B, and
-  C = ½ ∂(C q̇)/∂q̇, which is the same Christoffel matrix with a fraction of the operations.
+* :mod:`.recursive` — Newton–Euler for τ, G and C q̇, composite rigid bodies for B, and the
+  Christoffel C either by Echeandia & Wensing's O(n²) algorithm or as ½ ∂(C q̇)/∂q̇,
+  whichever needs fewer operations; it works on grouped inertial parameters
+  (:mod:`.grouping`), which give the same dynamics with fewer non-zero numbers.
 
 Motors add k_r² I_m to B_ii; friction τ_f, the energies and the forward dynamics are
 assembled from these by :mod:`.common`, the same way for both routes.

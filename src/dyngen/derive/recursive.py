@@ -1,4 +1,5 @@
-"""Recursive route: Newton–Euler (τ, G, C q̇) and composite rigid bodies (B), in joint frames.
+"""Recursive route: Newton–Euler (τ, G, C q̇), composite rigid bodies (B) and the recursive
+Christoffel algorithm (C), in joint frames.
 
 Each body is described about its joint-frame origin by m, the first moment h = m c and I_O
 (Khalil–Dombre's form, linear in these parameters). ``R`` and ``p`` below are the rotation
@@ -9,11 +10,11 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 
-from ..expr import Expr, ExprGraph, Operand, derivative
+from ..expr import Expr, ExprGraph, Operand, derivative, operation_count
 from ..kinematics import Body, Symbols, Transform, joint_chain, joint_motion
-from ..linalg import Z_AXIS, ZERO3, Vec3, cross, dot, matvec, scale, tmatvec, vadd
+from ..linalg import Z_AXIS, ZERO3, Vec3, cross, dot, matvec, scale, tmatvec, vadd, vsub
 from ..model import JointType, Robot
-from ..rigid_body import ZERO_INERTIA, rotated_about_z
+from ..rigid_body import ZERO_INERTIA, SpatialInertia, rotated_about_z
 from . import Dynamics, Method
 from .common import forward_dynamics, friction_torques, kinetic_energy
 from .grouping import grouped_bodies
@@ -45,7 +46,10 @@ def derive(robot: Robot, sym: Symbols) -> Dynamics:
         robot=robot,
         symbols=sym,
         mass_matrix=b,
-        coriolis_matrix=coriolis_matrix(coriolis, sym.qd),
+        coriolis_matrix=_fewer_operations(
+            christoffel_matrix(graph, bodies, motions, sym.qd, sym.q),
+            coriolis_matrix(coriolis, sym.qd),
+        ),
         coriolis_vector=coriolis,
         gravity=gravity,
         friction=friction,
@@ -56,6 +60,11 @@ def derive(robot: Robot, sym: Symbols) -> Dynamics:
         method=Method.RECURSIVE,
         regressor=regressor(robot, sym),
     )
+
+
+def _fewer_operations(*candidates: tuple[tuple[Expr, ...], ...]) -> tuple[tuple[Expr, ...], ...]:
+    """The candidate matrix needing the fewest distinct operations (the first of equals)."""
+    return min(candidates, key=lambda m: sum(operation_count(x for row in m for x in row).values()))
 
 
 def rnea(
@@ -193,3 +202,144 @@ def coriolis_matrix(coriolis: Sequence[Expr], qd: Sequence[Expr]) -> tuple[tuple
     """
     columns = [derivative(coriolis, {qd[j]: 0.5}) for j in range(len(qd))]
     return tuple(tuple(columns[j][i] for j in range(len(qd))) for i in range(len(coriolis)))
+
+
+Spatial = tuple[Vec3, Vec3]  # (angular, linear) part of a motion, or (moment, force) of a force
+
+
+def _apply(inertia: SpatialInertia, motion: Spatial) -> Spatial:
+    """I (a, b) = (I_O a + h × b, m b + a × h): the force (moment at O, force) of a motion."""
+    a, b = motion
+    moment = vadd(matvec(inertia.inertia, a), cross(inertia.first_moment, b))
+    force = vadd(scale(inertia.mass, b), cross(a, inertia.first_moment))
+    return moment, force
+
+
+def _inertia_rate(inertia: SpatialInertia, omega: Vec3, u: Vec3) -> SpatialInertia:
+    """İ = v ×* I − I v× for the body twist v = (ω, u): the world-frame rate of the spatial
+    inertia, in body axes. Mass rate 0, ḣ = m u + ω × h,
+    İ_O = ω× I_O − I_O ω× + 2 (h·u) 1 − u hᵀ − h uᵀ.
+    """
+    m, h, i_o = inertia.mass, inertia.first_moment, inertia.inertia
+    h_rate = vadd(scale(m, u), cross(omega, h))
+    w_i = [cross(omega, tuple(i_o[r][c] for r in range(3))) for c in range(3)]  # columns of ω× I
+    hu = dot(h, u)
+    rows = [[0.0] * 3 for _ in range(3)]
+    for r in range(3):
+        for c in range(r, 3):
+            shift = 2.0 * (hu - u[r] * h[r]) if r == c else -(u[r] * h[c] + u[c] * h[r])
+            # (ω× I)_rc + (ω× I)_cr = (ω× I − I ω×)_rc
+            rows[r][c] = rows[c][r] = w_i[c][r] + w_i[r][c] + shift
+    return SpatialInertia(0.0, h_rate, tuple(tuple(row) for row in rows))  # type: ignore[arg-type]
+
+
+def _halved(inertia: SpatialInertia) -> SpatialInertia:
+    return SpatialInertia(
+        0.5 * inertia.mass,
+        scale(0.5, inertia.first_moment),
+        tuple(scale(0.5, row) for row in inertia.inertia),  # type: ignore[arg-type]
+    )
+
+
+def _axis_cross_force(joint: JointType, force: Spatial) -> Spatial:
+    """S ×* f for the joint's unit twist S: (z × n, z × f) revolute, (z × f, 0) prismatic."""
+    n, f = force
+    if joint is JointType.REVOLUTE:
+        return cross(Z_AXIS, n), cross(Z_AXIS, f)
+    return cross(Z_AXIS, f), ZERO3
+
+
+def _transport(force: Spatial, motion: Transform) -> Spatial:
+    """A force from a joint frame to its parent: f' = R f, n' = R n + p × f'."""
+    rot, pos = motion
+    f = matvec(rot, force[1])
+    return vadd(matvec(rot, force[0]), cross(pos, f)), f
+
+
+def christoffel_matrix(
+    graph: ExprGraph,
+    bodies: Sequence[Body],
+    motions: Sequence[Transform],
+    qd: Sequence[Operand],
+    sym_q: Sequence[Expr],
+) -> tuple[tuple[Expr, ...], ...]:
+    """C(q, q̇) from the Christoffel symbols in O(n²) (Echeandia & Wensing 2021), joint frames.
+
+    C = Σ_k J_kᵀ (I_k J̇_k + B_k J_k) with B_k = ½ (İ_k + ℓ_k ×̄), ℓ_k = I_k v_k. Composites over
+    the subtree of j (I^C_j, İ^C_j, ℓ^C_j) give, with S_j the joint's unit twist and
+    Ṡ_j = v_j × S_j:  F_j = I^C_j Ṡ_j + ½ (İ^C_j S_j + S_j ×* ℓ^C_j),
+    G_j = I^C_j S_j,  H_j = ½ (İ^C_j S_j − S_j ×* ℓ^C_j), and for i ⪯ j
+    C_ij = S_iᵀ F_j,  C_ji = Ṡ_iᵀ G_j + S_iᵀ H_j (i ≠ j), each force carried to frame i.
+    """
+    n = len(bodies)
+    omega: Vec3 = ZERO3
+    u: Vec3 = ZERO3
+    twists: list[tuple[Vec3, Vec3]] = []
+    for body, (rot, pos), qdi in zip(bodies, motions, qd, strict=True):
+        u = tmatvec(rot, vadd(u, cross(omega, pos)))
+        omega = tmatvec(rot, omega)
+        if body.joint is JointType.REVOLUTE:
+            omega = vadd(omega, scale(qdi, Z_AXIS))
+        else:
+            u = vadd(u, scale(qdi, Z_AXIS))
+        twists.append((omega, u))
+
+    def axis(j: int) -> Spatial:
+        return (Z_AXIS, ZERO3) if bodies[j].joint is JointType.REVOLUTE else (ZERO3, Z_AXIS)
+
+    def axis_rate(j: int) -> Spatial:  # Ṡ_j = v_j × S_j
+        w, v = twists[j]
+        if bodies[j].joint is JointType.REVOLUTE:
+            return cross(w, Z_AXIS), cross(v, Z_AXIS)
+        return ZERO3, cross(w, Z_AXIS)
+
+    def along_axis(j: int, force: Spatial) -> Operand:  # S_jᵀ f
+        return force[0][2] if bodies[j].joint is JointType.REVOLUTE else force[1][2]
+
+    seeds: list[tuple[Spatial, Spatial, Spatial]] = [((ZERO3, ZERO3),) * 3] * n
+    composite = ZERO_INERTIA
+    rate = ZERO_INERTIA
+    momentum: Spatial = (ZERO3, ZERO3)
+    for j in reversed(range(n)):
+        body = bodies[j]
+        w, v = twists[j]
+        composite = composite + body.inertia
+        half = _halved(body.inertia)  # ½ İ and ½ ℓ: the ½ folds into the body's numbers
+        rate = rate + _inertia_rate(half, w, v)
+        own = _apply(half, (w, v))
+        momentum = (vadd(momentum[0], own[0]), vadd(momentum[1], own[1]))
+        s = axis(j)
+        rate_s = _apply(rate, s)
+        cross_l = _axis_cross_force(body.joint, momentum)
+        i_sdot = _apply(composite, axis_rate(j))
+        f_j = (
+            vadd(i_sdot[0], vadd(rate_s[0], cross_l[0])),
+            vadd(i_sdot[1], vadd(rate_s[1], cross_l[1])),
+        )
+        h_j = (vsub(rate_s[0], cross_l[0]), vsub(rate_s[1], cross_l[1]))
+        seeds[j] = (f_j, _apply(composite, s), h_j)
+        if j > 0:
+            momentum = _transport(momentum, motions[j])
+            if body.joint is JointType.REVOLUTE:
+                cq, sq = graph.cos(sym_q[j]), graph.sin(sym_q[j])
+                composite = rotated_about_z(composite, cq, sq).moved(*body.placement)
+                rate = rotated_about_z(rate, cq, sq).moved(*body.placement)
+            else:
+                composite = composite.moved(*motions[j])
+                rate = rate.moved(*motions[j])
+    c: list[list[Operand]] = [[0.0] * n for _ in range(n)]
+    # the forces are carried down only now, so that the composites are dead by then
+    for j in range(n):
+        f_j, g_j, h_j = seeds[j]
+        c[j][j] = along_axis(j, f_j)
+        for i in range(j - 1, -1, -1):
+            f_j = _transport(f_j, motions[i + 1])
+            c[i][j] = along_axis(i, f_j)
+        for i in range(j - 1, -1, -1):
+            g_j = _transport(g_j, motions[i + 1])
+            ds = axis_rate(i)
+            c[j][i] = dot(g_j[0], ds[0]) + dot(g_j[1], ds[1])
+        for i in range(j - 1, -1, -1):
+            h_j = _transport(h_j, motions[i + 1])
+            c[j][i] = c[j][i] + along_axis(i, h_j)
+    return tuple(tuple(graph.lift(x) for x in row) for row in c)
