@@ -12,7 +12,7 @@ from collections.abc import Sequence
 
 from ..expr import Expr, ExprGraph, Operand, derivative, operation_count
 from ..kinematics import Body, Symbols, Transform, joint_chain, joint_motion
-from ..linalg import Z_AXIS, ZERO3, Vec3, cross, dot, matvec, scale, tmatvec, vadd, vsub
+from ..linalg import Z_AXIS, ZERO3, Mat3, Vec3, cross, dot, matvec, scale, tmatvec, vadd, vsub
 from ..model import JointType, Robot
 from ..rigid_body import ZERO_INERTIA, SpatialInertia, rotated_about_z
 from . import Dynamics, Method
@@ -67,6 +67,22 @@ def _fewer_operations(*candidates: tuple[tuple[Expr, ...], ...]) -> tuple[tuple[
     return min(candidates, key=lambda m: sum(operation_count(x for row in m for x in row).values()))
 
 
+def _spin_matrix(omega: Vec3, omega_dot: Vec3) -> Mat3:
+    """U = S(ω̇) + S(ω)² = S(ω̇) + ω ωᵀ − |ω|² 1, so that U x = ω̇ × x + ω × (ω × x).
+
+    Khalil–Kleinfinger: formed once per body, it serves both the acceleration of the next
+    frame's origin and the force of the first moment, with the squares shared.
+    """
+    (wx, wy, wz), (ax, ay, az) = omega, omega_dot
+    xx, yy, zz = wx * wx, wy * wy, wz * wz
+    xy, xz, yz = wx * wy, wx * wz, wy * wz
+    return (
+        (-(yy + zz), xy - az, xz + ay),
+        (xy + az, -(xx + zz), yz - ax),
+        (xz - ay, yz + ax, -(xx + yy)),
+    )
+
+
 def rnea(
     graph: ExprGraph,
     bodies: Sequence[Body],
@@ -87,10 +103,9 @@ def rnea(
     omega_dot: Vec3 = ZERO3
     accel: Vec3 = tuple(-g for g in gravity)  # type: ignore[assignment]
     forces: list[tuple[Vec3, Vec3]] = []
+    spin = _spin_matrix(omega, omega_dot)
     for body, (rot, pos), qdi, qddi in zip(bodies, motions, qd, qdd, strict=True):
-        accel = tmatvec(
-            rot, vadd(accel, vadd(cross(omega_dot, pos), cross(omega, cross(omega, pos))))
-        )
+        accel = tmatvec(rot, vadd(accel, matvec(spin, pos)))
         omega_in = tmatvec(rot, omega)
         omega_dot = tmatvec(rot, omega_dot)
         if body.joint is JointType.REVOLUTE:
@@ -104,7 +119,8 @@ def rnea(
                 accel, vadd(scale(2.0, cross(omega, scale(qdi, Z_AXIS))), scale(qddi, Z_AXIS))
             )
         m, h, inertia = body.inertia.mass, body.inertia.first_moment, body.inertia.inertia
-        force = vadd(scale(m, accel), vadd(cross(omega_dot, h), cross(omega, cross(omega, h))))
+        spin = _spin_matrix(omega, omega_dot)
+        force = vadd(scale(m, accel), matvec(spin, h))
         moment = vadd(
             vadd(matvec(inertia, omega_dot), cross(omega, matvec(inertia, omega))), cross(h, accel)
         )
