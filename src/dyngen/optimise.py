@@ -10,6 +10,7 @@ topological order, so the output is deterministic.
 
 from __future__ import annotations
 
+import heapq
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
@@ -88,27 +89,68 @@ class Program:
 
     @property
     def statements(self) -> tuple[Assign | Store, ...]:
-        """Assignments with each store moved up to just after the last temporary it reads.
+        """Assignments and stores in an order that keeps few temporaries live at once.
 
-        Writing an output as soon as it is known ends the live range of its temporaries
-        early, which lowers register pressure and the stack a compiler needs for spills.
+        Greedy list scheduling for register pressure: of the statements whose inputs are
+        all known, the next is the one that changes the number of live temporaries the
+        least (a temporary dies at its last reader; an assignment creates one), the
+        earliest in graph order among equals. Stores come as soon as they pay off, which
+        also bounds the stack a compiler needs for spills. Deterministic: a pure function
+        of the program.
         """
-        ready: dict[int, list[Store]] = {}
-        for store in self.stores:
-            ready.setdefault(_last_temp(store.term), []).append(store)
-        out: list[Assign | Store] = list(ready.get(-1, []))
-        for assign in self.assigns:
-            out.append(assign)
-            out.extend(ready.get(assign.temp, []))
-        return tuple(out)
+        return _pressure_order(self)
 
 
-def _last_temp(term: Term) -> int:
+def _temps_read(term: Term, out: set[int]) -> set[int]:
     if isinstance(term, Temp):
-        return term.index
-    if isinstance(term, Op):
-        return max((_last_temp(a) for a in term.args), default=-1)
-    return -1
+        out.add(term.index)
+    elif isinstance(term, Op):
+        for a in term.args:
+            _temps_read(a, out)
+    return out
+
+
+def _pressure_order(program: Program) -> tuple[Assign | Store, ...]:
+    """See :attr:`Program.statements`; a heap with lazily refreshed priorities, O(N log N)."""
+    statements: list[Assign | Store] = [*program.assigns, *program.stores]
+    n_assign = len(program.assigns)
+    reads = [sorted(_temps_read(s.term, set())) for s in statements]
+    readers: dict[int, list[int]] = {}  # temp → statements reading it
+    for k, temps in enumerate(reads):
+        for t in temps:
+            readers.setdefault(t, []).append(k)
+    remaining = {t: len(r) for t, r in readers.items()}  # readers not yet placed
+    missing = [len(temps) for temps in reads]  # inputs not yet computed
+    placed = [False] * len(statements)
+
+    def priority(k: int) -> tuple[int, int]:
+        creates = 1 if k < n_assign and remaining.get(k, 0) > 0 else 0  # temp k is assign k
+        frees = sum(1 for t in reads[k] if remaining[t] == 1)
+        return creates - frees, k
+
+    heap = [priority(k) for k in range(len(statements)) if missing[k] == 0]
+    heapq.heapify(heap)
+    out: list[Assign | Store] = []
+    while heap:
+        entry = heapq.heappop(heap)
+        k = entry[1]
+        if placed[k] or entry != priority(k):  # stale: a better entry was pushed
+            continue
+        placed[k] = True
+        out.append(statements[k])
+        for t in reads[k]:
+            remaining[t] -= 1
+            if remaining[t] == 1:  # its last reader now frees it: a better priority
+                last = next(r for r in readers[t] if not placed[r])
+                if missing[last] == 0:
+                    heapq.heappush(heap, priority(last))
+        if k < n_assign:
+            for user in readers.get(k, ()):
+                missing[user] -= 1
+                if missing[user] == 0:
+                    heapq.heappush(heap, priority(user))
+    assert len(out) == len(statements), "the statements do not form a DAG"
+    return tuple(out)
 
 
 def schedule(
