@@ -219,8 +219,6 @@ class ExprGraph:
             return self.const(-a.value)
         if a.op == NEG:
             return a.args[0]
-        if a.op == SUB:
-            return self._node(SUB, (a.args[1], a.args[0]))
         return self._node(NEG, (a,))
 
     def sin(self, a: Operand) -> Expr:
