@@ -570,8 +570,8 @@ def panda_rows(res: dict) -> tuple[list[str], list[list[str]]] | None:
 
 PANDA_NOTE = (
     "instr: callgrind x86 instructions per call, driver loop (~10) and libm's sin/cos included; "
-    "w/o libm: those outside libm (dyngen calls sincos once per revolute joint it needs, ~120 instructions "
-    "each); ops: dyngen's own count of arithmetic operations and libm calls (bench/derive.py). The issue "
+    "w/o libm: those outside libm (dyngen computes its sines and cosines inline, in one vectorised loop "
+    "per call); ops: dyngen's own count of arithmetic operations and libm calls (bench/derive.py). The issue "
     "does not say how its figures were counted; if they are CasADi's Function.n_instructions() (SX "
     "algorithm steps, one per operation), they compare with 'ops' rather than with machine instructions."
 )
