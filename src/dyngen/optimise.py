@@ -4,8 +4,8 @@ Constants are already folded and common subexpressions already shared by the exp
 graph (:mod:`dyngen.expr`), so this stage decides *how the DAG is written down*: dead nodes
 are dropped, a node used more than once (or a trigonometric call) gets a temporary, nodes
 used once are inlined into their single user while the statement stays short (many short
-statements compile faster than a few huge ones), and statements follow the graph's
-topological order, so the output is deterministic.
+statements compile faster than a few huge ones), and the statements are ordered to keep
+few temporaries live at once (:attr:`Program.statements`), deterministically.
 """
 
 from __future__ import annotations
