@@ -323,7 +323,7 @@ def christoffel_matrix(
         half = _halved(body.inertia)  # ½ İ and ½ ℓ: the ½ folds into the body's numbers
         rate = rate + _inertia_rate(half, w, v)
         own = _apply(half, (w, v))
-        momentum = (vadd(momentum[0], own[0]), vadd(momentum[1], own[1]))
+        momentum = (vadd(momentum[0], own[0]), rate.first_moment)  # ½ ḣ^C = ½ P^C
         s = axis(j)
         rate_s = _apply(rate, s)
         cross_l = _axis_cross_force(body.joint, momentum)
