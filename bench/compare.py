@@ -30,7 +30,7 @@ Functions, dyngen / Pinocchio:
   coriolis_vector    C(q, qd) qd      / rnea(q, qd, 0) on a copy of the model without gravity
   gravity            G(q)             / computeGeneralizedGravity
   inverse_dynamics   tau              / rnea(q, qd, qdd), + joint friction for robots that have it
-  nle                C qd + G         / nonLinearEffects (dyngen: coriolis_vector + gravity, two calls)
+  nle                C qd + G (+ tau_f) / nonLinearEffects, + joint friction (dyngen: bias_torques)
 
 Motor inertias are Pinocchio's model.armature (crba and rnea include it).
 
@@ -234,7 +234,7 @@ def build_all(
         n = r.name
         rows.append(
             f'    {{"{n}", {n.upper()}_DOF, {n}_mass_matrix, {n}_coriolis_matrix, '
-            f"{n}_coriolis_vector, {n}_gravity, {n}_inverse_dynamics}},"
+            f"{n}_coriolis_vector, {n}_gravity, {n}_inverse_dynamics, {n}_bias_torques}},"
         )
     write_if_changed(
         build / "dyngen_robots.inc",
@@ -549,7 +549,7 @@ def panda_rows(res: dict) -> tuple[list[str], list[list[str]]] | None:
         )
         ops = p[f].get("dyngen_ops")
         t = PANDA_TARGETS.get(f)
-        name = "nle (C qd + G)" if f == "nle" else f
+        name = "nle (C qd + G, bias_torques)" if f == "nle" else f
         rows.append(
             [
                 name,
@@ -683,11 +683,7 @@ def main(argv: list[str] | None = None) -> int:
                 "instr_libm": {},
                 "pinocchio_call": PIN_NAMES[f],
             }
-            n_ops = (
-                ops.get(f)
-                if f != "nle"
-                else (ops["coriolis_vector"] + ops["gravity"] if ops else None)
-            )
+            n_ops = ops.get(f if f != "nle" else "bias_torques")
             res[robot.name][f]["dyngen_ops"] = n_ops
         print(
             f"4. values {robot.name}: max abs diff vs dyngen C over {args.check} states: "
@@ -801,7 +797,7 @@ def main(argv: list[str] | None = None) -> int:
         f"(header-only) and dyngen's C over {args.check} states (crba's upper triangle symmetrised)",
         "- pinocchio calls: "
         + "; ".join(f"{f} = {PIN_NAMES[f]}" for f in FUNCS)
-        + "; dyngen's nle = coriolis_vector + gravity (two calls)",
+        + "; dyngen's nle = bias_torques (one call; joint friction added to Pinocchio's nle for robots that have it)",
         "",
         md_table(head, rows),
         "",

@@ -19,6 +19,7 @@ TOLERANCE = {
     "coriolis_vector": 1e-7,
     "coriolis_matrix": 1e-7,
     "inverse_dynamics": 1e-7,
+    "bias_torques": 1e-7,
 }
 STATES = 4
 
@@ -35,6 +36,10 @@ def compare_with_reference(dynamics, reference: ReferenceRobot, seed: int, what:
             "inverse_dynamics": (
                 dynamics.inverse_dynamics(q, qd, qdd),
                 reference.inverse_dynamics(q, qd, qdd),
+            ),
+            "bias_torques": (
+                dynamics.bias_torques(q, qd),
+                reference.inverse_dynamics(q, qd, 0 * qdd),
             ),
         }
         for name, (actual, expected) in checks.items():

@@ -203,6 +203,7 @@ def test_float_build(robot, tmp_path):
             ("coriolis_vector", (q, qd)),
             ("coriolis_matrix", (q, qd)),
             ("inverse_dynamics", (q, qd, qdd)),
+            ("bias_torques", (q, qd)),
             ("friction", (qd,)),
             ("kinetic_energy", (q, qd)),
             ("potential_energy", (q,)),

@@ -24,7 +24,8 @@ def built(tmp_path_factory):
 
 @pytest.mark.parametrize("name", [p.stem for p in ROBOTS])
 def test_structure(built, name):
-    """B = Bᵀ ≻ 0; Ḃ − 2C skew-symmetric; c = C q̇; τ = B q̈ + C q̇ + G + τ_f; T = ½ q̇ᵀ B q̇."""
+    """B = Bᵀ ≻ 0; Ḃ − 2C skew-symmetric; c = C q̇; τ = B q̈ + C q̇ + G + τ_f; h = C q̇ + G + τ_f;
+    T = ½ q̇ᵀ B q̇."""
     c_code, _ = built[name]
     rng = np.random.default_rng(7)
     for _ in range(5):
@@ -44,6 +45,12 @@ def test_structure(built, name):
             1e-12,
             f"{name} tau",
         )
+        assert_close(
+            c @ qd + c_code.gravity(q) + c_code.friction(qd),
+            c_code.bias_torques(q, qd),
+            1e-12,
+            f"{name} bias",
+        )
         assert_close(c_code.kinetic_energy(q, qd), 0.5 * qd @ b @ qd, 1e-12, f"{name} T")
 
 
@@ -62,6 +69,7 @@ def test_recursive_route_equals_lagrangian_route(path):
         "coriolis_vector",
         "gravity",
         "inverse_dynamics",
+        "bias_torques",
     ):
         a, b = getattr(recursive, quantity), getattr(lagrange, quantity)
         flat = (lambda m: [e for row in m for e in row]) if isinstance(a[0], tuple) else list

@@ -16,6 +16,7 @@ struct robot {
     fn_qv coriolis_vector;
     fn_q gravity;
     fn_qva inverse_dynamics;
+    fn_qv bias_torques;
 };
 
 #include "dyngen_robots.inc"
@@ -23,7 +24,7 @@ struct robot {
 static const struct robot *R;
 static int DOF, MASK;
 static double *Q, *QD, *QDD;
-static double OUT[64 * 64], OUT2[64];
+static double OUT[64 * 64];
 
 /* N calls of function f starting at state offset start; returns a value that depends on every call. */
 static double run(int f, long n, long start) {
@@ -42,13 +43,13 @@ static double run(int f, long n, long start) {
     case 2: LOOP(R->coriolis_vector(Q + k, QD + k, OUT))
     case 3: LOOP(R->gravity(Q + k, OUT))
     case 4: LOOP(R->inverse_dynamics(Q + k, QD + k, QDD + k, OUT))
-    case 5: LOOP((R->coriolis_vector(Q + k, QD + k, OUT), R->gravity(Q + k, OUT2), acc += OUT2[0]))
+    case 5: LOOP(R->bias_torques(Q + k, QD + k, OUT))
 #undef LOOP
     }
     return acc;
 }
 
-/* Outputs at state k into out (matrices row-major; "nle" is C qd + G). */
+/* Outputs at state k into out (matrices row-major; "nle" is C qd + G + tau_f: bias_torques). */
 static void eval(int f, int k, double *out) {
     const double *q = Q + k * DOF, *qd = QD + k * DOF, *qdd = QDD + k * DOF;
     switch (f) {
@@ -57,11 +58,7 @@ static void eval(int f, int k, double *out) {
     case 2: R->coriolis_vector(q, qd, out); break;
     case 3: R->gravity(q, out); break;
     case 4: R->inverse_dynamics(q, qd, qdd, out); break;
-    case 5:
-        R->coriolis_vector(q, qd, out);
-        R->gravity(q, OUT2);
-        for (int j = 0; j < DOF; ++j) out[j] += OUT2[j];
-        break;
+    case 5: R->bias_torques(q, qd, out); break;
     }
 }
 

@@ -58,7 +58,13 @@ static double run(int f, long n, long start) {
         LOOP(pinocchio::rnea(*M, *D, Q[k], QD[k], QDD[k]); acc += D->tau[0] + D->tau[last])
       }
       break;
-    case 5: LOOP(pinocchio::nonLinearEffects(*M, *D, Q[k], QD[k]); acc += D->nle[0] + D->nle[last])
+    case 5:
+      if (FR) {
+        LOOP(pinocchio::nonLinearEffects(*M, *D, Q[k], QD[k]); add_friction(D->nle, QD[k]); acc += D->nle[0] + D->nle[last])
+      } else {
+        LOOP(pinocchio::nonLinearEffects(*M, *D, Q[k], QD[k]); acc += D->nle[0] + D->nle[last])
+      }
+      break;
 #undef LOOP
   }
   return acc;
@@ -80,7 +86,11 @@ static void eval(int f, int k, double *out) {
       if (FR) add_friction(D->tau, QD[k]);
       m = D->tau;
       break;
-    case 5: m = pinocchio::nonLinearEffects(*M, *D, Q[k], QD[k]); break;
+    case 5:
+      pinocchio::nonLinearEffects(*M, *D, Q[k], QD[k]);
+      if (FR) add_friction(D->nle, QD[k]);
+      m = D->nle;
+      break;
   }
   for (int i = 0; i < m.rows(); ++i)
     for (int j = 0; j < m.cols(); ++j) out[i * m.cols() + j] = m(i, j);

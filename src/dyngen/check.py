@@ -48,6 +48,7 @@ TOLERANCES = {
     "coriolis_matrix": 1e-7,
     "friction": 1e-12,
     "inverse_dynamics": 1e-7,
+    "bias_torques": 1e-7,
     "forward_dynamics": 1e-6,
     "kinetic_energy": 1e-10,
     "potential_energy": 1e-10,
@@ -136,6 +137,9 @@ class CDynamics:
     def gravity(self, q):
         return self._call("gravity", [q], self.dof)
 
+    def bias_torques(self, q, qd):
+        return self._call("bias_torques", [q, qd], self.dof)
+
     def friction(self, qd):
         return self._call("friction", [qd], self.dof)
 
@@ -214,6 +218,9 @@ def check_robot(
             record("coriolis_matrix", code.coriolis_matrix(q, qd), reference.coriolis_matrix(q, qd))
             record("friction", code.friction(qd), reference.friction(qd))
             record("inverse_dynamics", code.inverse_dynamics(q, qd, qdd), tau)
+            record(
+                "bias_torques", code.bias_torques(q, qd), reference.inverse_dynamics(q, qd, 0 * qdd)
+            )
             if has_forward_dynamics:  # left out when B is structurally singular
                 record("forward_dynamics", code.forward_dynamics(q, qd, tau), qdd)
             record("kinetic_energy", code.kinetic_energy(q, qd), reference.kinetic_energy(q, qd))

@@ -71,6 +71,15 @@ FUNCTIONS: tuple[Function, ...] = (
         "inverse_dynamics",
     ),
     Function(
+        "bias_torques",
+        "Bias torques h = tau at qdd = 0: C(q, qd) qd + G(q) + tau_f(qd), in one pass "
+        "(computed-torque control: tau = B(q) a + h)",
+        ("q", "qd"),
+        "h",
+        VECTOR,
+        "bias_torques",
+    ),
+    Function(
         "forward_dynamics",
         "Joint accelerations qdd solving B(q) qdd = tau - C(q, qd) qd - G(q) "
         "- tau_f(qd) by an unrolled square-root-free Cholesky (L D L^T) factorisation of B",

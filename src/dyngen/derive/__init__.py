@@ -43,6 +43,7 @@ class Dynamics:
     gravity: Vector  # G(q) = ∂U/∂q
     friction: Vector  # τ_f(q̇)
     inverse_dynamics: Vector  # τ = B q̈ + C q̇ + G + τ_f
+    bias_torques: Vector  # h = τ at q̈ = 0: C q̇ + G + τ_f
     forward_dynamics: Vector | None  # q̈ = B⁻¹ (τ − C q̇ − G − τ_f); None when B is singular
     kinetic_energy: Expr  # T = ½ q̇ᵀ B q̇
     potential_energy: Expr  # U = −Σ m_i gᵀ p_ci

@@ -90,6 +90,7 @@ def derive(robot: Robot, sym: Symbols) -> Dynamics:
         gravity=gravity,
         friction=friction,
         inverse_dynamics=tau,
+        bias_torques=tuple(c_vec[i] + gravity[i] + friction[i] for i in range(n)),
         forward_dynamics=forward_dynamics(graph, b, rhs),
         kinetic_energy=kinetic_energy(graph, b, sym.qd),
         potential_energy=potential,

@@ -54,6 +54,7 @@ def derive(robot: Robot, sym: Symbols) -> Dynamics:
         gravity=gravity,
         friction=friction,
         inverse_dynamics=tau,
+        bias_torques=tuple(h + f for h, f in zip(bias, friction, strict=True)),
         forward_dynamics=forward_dynamics(graph, b, rhs),
         kinetic_energy=kinetic_energy(graph, b, sym.qd),
         potential_energy=potential,
