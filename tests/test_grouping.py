@@ -17,9 +17,11 @@ from dyngen.model import JointType
 from dyngen.reference import ReferenceRobot, random_robot_dict
 
 
-def chains(seed: int, dof: int, gravity: bool):
+def chains(seed: int, dof: int, gravity: bool, joints=None, convention: str | None = None):
     rng = np.random.default_rng(seed)
-    data = random_robot_dict(rng, dof, "standard" if seed % 2 else "modified")
+    data = random_robot_dict(
+        rng, dof, convention or ("standard" if seed % 2 else "modified"), joints
+    )
     data["gravity"] = [1.5, -2.5, -9.0] if gravity else [0.0, 0.0, -9.81]  # oblique or along z
     robot = parse_robot(yaml.safe_dump(data)).robot
     sym = Symbols.create(ExprGraph(), robot)
@@ -49,8 +51,13 @@ def test_grouped_chain_has_the_same_dynamics(seed, dof, gravity):
         assert np.abs(a - b).max() <= 1e-12 * scale
 
 
-def test_grouping_zeros_the_invariant_parts():
-    _, _, plain, grouped = chains(4, 6, gravity=False)
+@pytest.mark.parametrize("oblique", [False, True], ids=["gravity-along-z", "oblique-gravity"])
+@pytest.mark.parametrize("first", ["revolute", "prismatic"])
+def test_grouping_zeros_the_invariant_parts(first, oblique):
+    """Standard DH: the first joint's axis is the base z axis, so gravity (0, 0, -9.81) is
+    along it and the first link's h_x, h_y drop out of G as well."""
+    joints = [first, "revolute", "prismatic", "revolute", "revolute", "prismatic"]
+    _, _, plain, grouped = chains(4, 6, oblique, joints, "standard")
     for j, (before, after) in enumerate(zip(plain, grouped, strict=True)):
         inertia = after.inertia
         if j == 0:
@@ -59,8 +66,13 @@ def test_grouping_zeros_the_invariant_parts():
                 assert [
                     inertia.inertia[r][c] for r in range(3) for c in range(3) if (r, c) != (2, 2)
                 ] == [0.0] * 8
+                hxy = inertia.first_moment[:2]
+                assert all(h != 0.0 for h in hxy) if oblique else hxy == (0.0, 0.0)
             else:
-                assert inertia.mass == before.inertia.mass and inertia.inertia == ((0.0,) * 3,) * 3
+                # only the mass, its own and what the links beyond it handed down, is left
+                assert inertia.mass >= before.inertia.mass > 0.0
+                assert inertia.inertia == ((0.0,) * 3,) * 3
+                assert inertia.first_moment == (0.0, 0.0, 0.0)
         elif after.joint is JointType.REVOLUTE:
             assert inertia.mass == 0.0 and inertia.first_moment[2] == 0.0
             assert inertia.inertia[1][1] == 0.0

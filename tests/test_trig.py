@@ -12,7 +12,9 @@ from conftest import ROOT, STRICT_C_FLAGS, compilers, run_generate
 MAX_ULP = 3  # measured: 2 (gcc and clang, double and float) over the ranges below
 
 
-def sincos_library(tmp_path, precision: str, compiler: str):
+def sincos_library(
+    tmp_path, precision: str, compiler: str, arch: tuple[str, ...] = ("-march=native",)
+):
     run_generate(
         ROOT / "robots" / "panda.yaml", tmp_path, "--target", "c", "--precision", precision
     )
@@ -27,7 +29,7 @@ def sincos_library(tmp_path, precision: str, compiler: str):
         *STRICT_C_FLAGS,
         "-Wno-unused-function",
         "-O3",
-        "-march=native",
+        *arch,
         "-shared",
         "-fPIC",
         f"-I{tmp_path}",
@@ -58,10 +60,13 @@ def ulps(actual, expected):
     )
 
 
+@pytest.mark.parametrize("arch", [("-march=native",), ()], ids=["native", "baseline"])
 @pytest.mark.parametrize("compiler", compilers())
 @pytest.mark.parametrize("precision", ["double", "float"])
-def test_inline_sincos_accuracy(precision, compiler, tmp_path):
-    sincos = sincos_library(tmp_path, precision, compiler)
+def test_inline_sincos_accuracy(precision, compiler, arch, tmp_path):
+    """Both paths of the FMA macro: -march=native (fused where the CPU has FMA) and the
+    baseline x86-64 build (a*b + c)."""
+    sincos = sincos_library(tmp_path, precision, compiler, arch)
     rng = np.random.default_rng(0)
     top = 1e5 if precision == "double" else 1e4  # beyond: libm
     x = np.concatenate(
@@ -95,3 +100,29 @@ def test_nan_propagates_through_generated_functions(tmp_path):
     q = np.full(7, 0.3)
     q[2] = np.nan
     assert np.isnan(code.gravity(q)).any() and np.isnan(code.mass_matrix(q)).any()
+
+
+@pytest.mark.parametrize("compiler", compilers())
+@pytest.mark.parametrize("robot", ["planar2r", "scara", "stanford", "panda"])
+def test_libm_trigonometry_builds_and_agrees(robot, compiler, tmp_path):
+    """--trig libm compiles under the strict flags (only the sines and cosines a function reads
+    are computed, so no array is set but unused) and gives the inline build's values."""
+    from conftest import build, random_state
+
+    libm, _ = build(
+        ROOT / "robots" / f"{robot}.yaml", tmp_path / "libm", compiler, "--trig", "libm"
+    )
+    inline, _ = build(ROOT / "robots" / f"{robot}.yaml", tmp_path / "inline", compiler)
+    rng = np.random.default_rng(3)
+    for _ in range(3):
+        q, qd, qdd = random_state(rng, libm.dof)
+        for name, args in (
+            ("mass_matrix", (q,)),
+            ("coriolis_matrix", (q, qd)),
+            ("gravity", (q,)),
+            ("inverse_dynamics", (q, qd, qdd)),
+            ("kinetic_energy", (q, qd)),
+            ("potential_energy", (q,)),
+        ):
+            a, b = getattr(libm, name)(*args), getattr(inline, name)(*args)
+            np.testing.assert_allclose(a, b, rtol=1e-12, atol=1e-12, err_msg=f"{robot} {name}")

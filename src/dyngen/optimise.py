@@ -84,6 +84,22 @@ class Program:
     angles: tuple[Term, ...] = ()  # arguments of the Trig slots, in slot order
 
     @property
+    def trig_kinds(self) -> tuple[frozenset[str], ...]:
+        """Per trigonometric slot, which of sin ("s") and cos ("c") the program reads."""
+        kinds: list[set[str]] = [set() for _ in self.angles]
+
+        def walk(term: Term) -> None:
+            if isinstance(term, Trig):
+                kinds[term.slot].add(term.kind)
+            elif isinstance(term, Op):
+                for a in term.args:
+                    walk(a)
+
+        for statement in (*self.assigns, *self.stores):
+            walk(statement.term)
+        return tuple(frozenset(k) for k in kinds)
+
+    @property
     def operations(self) -> int:
         return sum(self.op_counts.values())
 

@@ -1,7 +1,9 @@
 """Expression printers, one per target language, behind one interface (PyDy-style).
 
-Parentheses follow the program's evaluation order exactly (no re-association), so compiled
-C, NumPy and the expression graph round the same way.
+Parentheses follow the program's evaluation order exactly (no re-association). The C printer
+writes a·b ± c as the generated file's FMA macro, which rounds once where the target has a
+fused multiply-add (and where a compiler contracts on its own, so may the plain form); NumPy
+and the expression graph round every operation.
 """
 
 from __future__ import annotations
