@@ -35,6 +35,8 @@ def _add(a: Operand, b: Operand) -> Operand:
 def _sub(a: Operand, b: Operand) -> Operand:
     if isinstance(b, float | int) and b == 0:
         return a
+    if a is b:  # the same expression: an exact zero that folds away before any node is built
+        return 0.0
     return a - b
 
 

@@ -22,6 +22,7 @@ from .linalg import (
     scale,
     skew,
     vadd,
+    vsub,
 )
 
 
@@ -51,6 +52,13 @@ class SpatialInertia:
             self.mass + other.mass,
             vadd(self.first_moment, other.first_moment),
             madd(self.inertia, other.inertia),
+        )
+
+    def __sub__(self, other: SpatialInertia) -> SpatialInertia:
+        return SpatialInertia(
+            0.0 if self.mass is other.mass else self.mass - other.mass,
+            vsub(self.first_moment, other.first_moment),
+            msub(self.inertia, other.inertia),
         )
 
     def moved(self, rotation: Mat3, translation: Vec3) -> SpatialInertia:

@@ -37,22 +37,6 @@ def invariant_part(joint: JointType, inertia: SpatialInertia) -> SpatialInertia:
     )
 
 
-def _minus(a: SpatialInertia, b: SpatialInertia) -> SpatialInertia:
-    """a − b entry by entry; entries equal by construction become exact zeros."""
-
-    def sub(x, y):
-        return 0.0 if x is y else x - y
-
-    return SpatialInertia(
-        sub(a.mass, b.mass),
-        tuple(sub(x, y) for x, y in zip(a.first_moment, b.first_moment, strict=True)),  # type: ignore[arg-type]
-        tuple(
-            tuple(sub(x, y) for x, y in zip(ra, rb, strict=True))
-            for ra, rb in zip(a.inertia, b.inertia, strict=True)
-        ),  # type: ignore[arg-type]
-    )
-
-
 def _gravity_along_axis(body: Body, gravity: Vec3) -> bool:
     """True when gravity is known to be parallel to the first joint's (fixed) axis."""
     gx, gy, _ = tmatvec(body.placement[0], gravity)
@@ -64,7 +48,7 @@ def grouped_bodies(bodies: Sequence[Body], gravity: Vec3) -> list[Body]:
     inertias = [b.inertia for b in bodies]
     for j in reversed(range(1, len(bodies))):
         part = invariant_part(bodies[j].joint, inertias[j])
-        inertias[j] = _minus(inertias[j], part)
+        inertias[j] = inertias[j] - part  # entries equal by construction become exact zeros
         inertias[j - 1] = inertias[j - 1] + part.moved(*bodies[j].placement)
     if bodies:
         first, inertia = bodies[0], inertias[0]

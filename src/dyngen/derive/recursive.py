@@ -84,6 +84,30 @@ def _spin_matrix(omega: Vec3, omega_dot: Vec3) -> Mat3:
     )
 
 
+Spatial = tuple[Vec3, Vec3]  # (angular, linear) part of a motion, or (moment, force) of a force
+
+
+def _transport(force: Spatial, motion: Transform) -> Spatial:
+    """A force from a joint frame to its parent: f' = R f, n' = R n + p × f'."""
+    rot, pos = motion
+    f = matvec(rot, force[1])
+    return vadd(matvec(rot, force[0]), cross(pos, f)), f
+
+
+def _to_parent(
+    graph: ExprGraph, body: Body, motion: Transform, q: Expr, inertia: SpatialInertia
+) -> SpatialInertia:
+    """A (composite) inertia about F_i's origin, seen from the parent frame F_{i−1}.
+
+    Revolute: E Rz(q), the joint's turn by the double-angle formulas, then the constant
+    placement; prismatic: the whole joint motion.
+    """
+    if body.joint is JointType.REVOLUTE:
+        turned = rotated_about_z(inertia, graph.cos(q), graph.sin(q))
+        return turned.moved(*body.placement)
+    return inertia.moved(*motion)
+
+
 def rnea(
     graph: ExprGraph,
     bodies: Sequence[Body],
@@ -135,9 +159,7 @@ def rnea(
         n = vadd(moment, n_child)
         tau[i] = n[2] if bodies[i].joint is JointType.REVOLUTE else f[2]
         tau[i] = graph.add(tau[i], graph.mul(bodies[i].rotor, qdd[i]))
-        rot, pos = motions[i]
-        f_child = matvec(rot, f)
-        n_child = vadd(matvec(rot, n), cross(pos, f_child))
+        n_child, f_child = _transport((n, f), motions[i])
     return tuple(graph.lift(t) for t in tau)
 
 
@@ -197,18 +219,10 @@ def crba(
         for j in range(i, -1, -1):
             b[i][j] = b[j][i] = moment[2] if bodies[j].joint is JointType.REVOLUTE else force[2]
             if j > 0:
-                rot, pos = motions[j]
-                force = matvec(rot, force)
-                moment = vadd(matvec(rot, moment), cross(pos, force))
+                moment, force = _transport((moment, force), motions[j])
         b[i][i] = graph.add(b[i][i], body.rotor)
         if i > 0:
-            if (
-                body.joint is JointType.REVOLUTE
-            ):  # E Rz(q): the joint's turn, then the constant placement
-                composite = rotated_about_z(composite, graph.cos(sym_q[i]), graph.sin(sym_q[i]))
-                composite = composite.moved(*body.placement)
-            else:
-                composite = composite.moved(*motions[i])
+            composite = _to_parent(graph, body, motions[i], sym_q[i], composite)
     return tuple(tuple(graph.lift(x) for x in row) for row in b)
 
 
@@ -219,9 +233,6 @@ def coriolis_matrix(coriolis: Sequence[Expr], qd: Sequence[Expr]) -> tuple[tuple
     """
     columns = [derivative(coriolis, {qd[j]: 0.5}) for j in range(len(qd))]
     return tuple(tuple(columns[j][i] for j in range(len(qd))) for i in range(len(coriolis)))
-
-
-Spatial = tuple[Vec3, Vec3]  # (angular, linear) part of a motion, or (moment, force) of a force
 
 
 def _apply(inertia: SpatialInertia, motion: Spatial) -> Spatial:
@@ -264,13 +275,6 @@ def _axis_cross_force(joint: JointType, force: Spatial) -> Spatial:
     if joint is JointType.REVOLUTE:
         return cross(Z_AXIS, n), cross(Z_AXIS, f)
     return cross(Z_AXIS, f), ZERO3
-
-
-def _transport(force: Spatial, motion: Transform) -> Spatial:
-    """A force from a joint frame to its parent: f' = R f, n' = R n + p × f'."""
-    rot, pos = motion
-    f = matvec(rot, force[1])
-    return vadd(matvec(rot, force[0]), cross(pos, f)), f
 
 
 def christoffel_matrix(
@@ -337,13 +341,8 @@ def christoffel_matrix(
         seeds[j] = (f_j, _apply(composite, s), h_j)
         if j > 0:
             momentum = _transport(momentum, motions[j])
-            if body.joint is JointType.REVOLUTE:
-                cq, sq = graph.cos(sym_q[j]), graph.sin(sym_q[j])
-                composite = rotated_about_z(composite, cq, sq).moved(*body.placement)
-                rate = rotated_about_z(rate, cq, sq).moved(*body.placement)
-            else:
-                composite = composite.moved(*motions[j])
-                rate = rate.moved(*motions[j])
+            composite = _to_parent(graph, body, motions[j], sym_q[j], composite)
+            rate = _to_parent(graph, body, motions[j], sym_q[j], rate)
     c: list[list[Operand]] = [[0.0] * n for _ in range(n)]
     # the forces are carried down only now, so that the composites are dead by then
     for j in range(n):
