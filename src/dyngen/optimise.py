@@ -14,7 +14,7 @@ import heapq
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
-from .expr import CONST, COS, SIGN, SIN, SYM, Expr, ancestors
+from .expr import ADD, CONST, COS, MUL, SIGN, SIN, SUB, SYM, Expr, ancestors
 
 MAX_INLINE_OPS = 8  # a single-use node is inlined while its statement has at most this many ops
 
@@ -105,32 +105,207 @@ class Program:
 
     @property
     def statements(self) -> tuple[Assign | Store, ...]:
-        """Assignments and stores in an order that keeps few temporaries live at once.
+        """The program as a compiler should see it: one operation (or one a·b ± c) per
+        statement, in an order that keeps few temporaries live at once.
 
-        Greedy list scheduling for register pressure: of the statements whose inputs are
-        all known, the next is the one that changes the number of live temporaries the
-        least (a temporary dies at its last reader; an assignment creates one), the
-        earliest in graph order among equals. Stores come as soon as they pay off, which
-        also bounds the stack a compiler needs for spills. Deterministic: a pure function
-        of the program.
+        1. Every inlined operand that is not a product feeding a sum gets its own
+           temporary (:func:`_split_for_registers`): an inlined subexpression is computed
+           where its user is, which keeps all of its operands live until then.
+        2. Greedy list scheduling for register pressure (:func:`_pressure_order`): of the
+           statements whose inputs are all known, the next is the one that changes the
+           number of live temporaries the least (a temporary dies at its last reader; an
+           assignment creates one). Stores come as soon as they pay off.
+        3. Ties in step 2 decide a great deal, and no one tie-break order suits every
+           function, so seven are tried: graph order and six depth-first orders from the
+           stores (:func:`_postorder_rank`). The order kept is the one that makes a
+           machine with 16 floating-point registers store the fewest temporaries
+           (:func:`_spill_count`); ties go to the first.
+
+        Deterministic: a pure function of the program. The NumPy target prints
+        :attr:`assigns` instead, whose statements are trees: fewer, longer lines cost
+        Python less. Measured on the Panda (gcc 12 -O3 -march=native, instructions per
+        call, before → after): τ 854 → 764, C 2249 → 2070, C q̇ + G 873 → 793.
         """
-        return _pressure_order(self)
+        assigns, stores = _split_for_registers(self.assigns, self.stores)
+        statements: list[Assign | Store] = [*assigns, *stores]
+        reads = [_operands(s.term, []) for s in statements]
+        ranks = [list(range(len(statements)))]
+        for from_last_store, last_operand_first, largest_first in (
+            (False, False, False),
+            (False, True, False),
+            (True, False, False),
+            (True, True, False),
+            (False, False, True),
+            (True, False, True),
+        ):
+            ranks.append(
+                _postorder_rank(
+                    statements, reads, from_last_store, last_operand_first, largest_first
+                )
+            )
+        orders = [_pressure_order(statements, reads, rank) for rank in ranks]
+        best = min(orders, key=lambda order: _spill_count(order, reads))
+        return tuple(statements[k] for k in best)
 
 
-def _temps_read(term: Term, out: set[int]) -> set[int]:
+Operand = int | Input | Trig  # a temporary (by index) or a value that lives in memory
+
+
+def _operands(term: Term, out: list[Operand]) -> list[Operand]:
+    """The temporaries (as indices), inputs, sines and cosines a term reads, each once, in
+    reading order (literals are immediate operands and do not count)."""
     if isinstance(term, Temp):
-        out.add(term.index)
+        if term.index not in out:
+            out.append(term.index)
+    elif isinstance(term, Input | Trig):
+        if term not in out:
+            out.append(term)
     elif isinstance(term, Op):
         for a in term.args:
-            _temps_read(a, out)
+            _operands(a, out)
     return out
 
 
-def _pressure_order(program: Program) -> tuple[Assign | Store, ...]:
-    """See :attr:`Program.statements`; a heap with lazily refreshed priorities, O(N log N)."""
-    statements: list[Assign | Store] = [*program.assigns, *program.stores]
-    n_assign = len(program.assigns)
-    reads = [sorted(_temps_read(s.term, set())) for s in statements]
+def _postorder_rank(
+    statements: Sequence[Assign | Store],
+    reads: Sequence[list[Operand]],
+    from_last_store: bool,
+    last_operand_first: bool,
+    largest_first: bool,
+) -> list[int]:
+    """Each statement's position in a depth-first post-order walk from the stores: in store
+    order or from the last store, visiting a statement's operands in reading order, in
+    reverse, or the one with the largest expression tree first (Sethi and Ullman's rule
+    for trees: the operand that needs more registers goes first)."""
+    size = [1] * len(statements)
+    if largest_first:
+        for k in range(len(statements)):
+            size[k] = min(1 + sum(size[t] for t in reads[k] if isinstance(t, int)), 10**6)
+    rank = [0] * len(statements)
+    seen = [False] * len(statements)
+    n = 0
+    roots = [k for k, s in enumerate(statements) if isinstance(s, Store)]
+    for root in reversed(roots) if from_last_store else roots:
+        stack = [(root, False)]
+        while stack:
+            k, done = stack.pop()
+            if done:
+                rank[k] = n
+                n += 1
+                continue
+            if seen[k]:
+                continue
+            seen[k] = True
+            stack.append((k, True))
+            temps = [t for t in reads[k] if isinstance(t, int)]
+            if largest_first:
+                temps.sort(key=size.__getitem__)  # the stack pops the largest first
+            elif not last_operand_first:
+                temps.reverse()  # the stack pops the first operand first
+            stack.extend((t, False) for t in temps if not seen[t])
+    return rank
+
+
+def _spill_count(order: Sequence[int], reads: Sequence[list[Operand]], registers: int = 16) -> int:
+    """How many temporaries a machine with ``registers`` floating-point registers must store
+    to memory to run the statements in ``order``, with Belady's eviction (the value read
+    furthest in the future leaves; inputs, sines and cosines are in memory already).
+
+    The yardstick by which :attr:`Program.statements` chooses among candidate orders. It
+    does not predict a compiler's count exactly (gcc spills into integer registers, and
+    copies around destructive fused multiply-adds), but across the candidates of the
+    PUMA's and the Panda's functions it ranks them better than counting loads as well.
+    """
+    never = len(order)
+    uses: dict = {}
+    for position, k in enumerate(order):
+        for v in reads[k]:
+            uses.setdefault(v, []).append(position)
+    cursor = dict.fromkeys(uses, 0)
+    first_read = {v: n for n, v in enumerate(uses)}  # ties: deterministic, not by hash
+
+    def next_use(v) -> int:
+        u = uses.get(v)
+        return u[cursor[v]] if u is not None and cursor[v] < len(u) else never
+
+    in_registers: set[Operand] = set()
+    stored: set[int] = set()
+
+    def make_room(keep: Sequence[Operand]) -> None:
+        if len(in_registers) < registers:
+            return
+        victim = max(
+            (v for v in in_registers if v not in keep), key=lambda v: (next_use(v), first_read[v])
+        )
+        in_registers.discard(victim)
+        if isinstance(victim, int) and next_use(victim) < never:
+            stored.add(victim)
+
+    for k in order:
+        operands = reads[k]
+        for v in operands:
+            if v not in in_registers:
+                make_room(operands)
+                in_registers.add(v)
+        for v in operands:
+            cursor[v] += 1
+            if next_use(v) == never:
+                in_registers.discard(v)
+        if k in uses:  # an assignment read later (temp k is statement k)
+            make_room(())
+            in_registers.add(k)
+    return len(stored)
+
+
+def _split_for_registers(
+    assigns: Sequence[Assign], stores: Sequence[Store]
+) -> tuple[list[Assign], list[Store]]:
+    """The same computation with every inlined operation in a statement of its own, except
+    a product that is an operand of a sum or difference (printed as one fused a·b ± c).
+
+    Temporaries are renumbered in graph order: an operand's new statement comes right
+    before its user's, so that ties in the scheduler still follow the graph.
+    """
+    renamed: dict[int, int] = {}
+    out: list[Assign] = []
+
+    def hoist(term: Term, fused: bool) -> Term:
+        if isinstance(term, Temp):
+            return Temp(renamed[term.index])
+        if not isinstance(term, Op):
+            return term
+        sum_ = term.op in (ADD, SUB)
+        args = tuple(hoist(a, sum_ and isinstance(a, Op) and a.op == MUL) for a in term.args)
+        op = Op(term.op, args)
+        if fused:
+            return op
+        out.append(Assign(len(out), op))
+        return Temp(len(out) - 1)
+
+    def root(term: Term) -> Term:
+        if not isinstance(term, Op):
+            return hoist(term, True)
+        sum_ = term.op in (ADD, SUB)
+        return Op(
+            term.op,
+            tuple(hoist(a, sum_ and isinstance(a, Op) and a.op == MUL) for a in term.args),
+        )
+
+    for a in assigns:
+        term = root(a.term)
+        renamed[a.temp] = len(out)
+        out.append(Assign(len(out), term))
+    split_stores = [Store(s.array, s.index, root(s.term)) for s in stores]  # appends to out
+    return out, split_stores
+
+
+def _pressure_order(
+    statements: Sequence[Assign | Store], operands: Sequence[list[Operand]], rank: Sequence[int]
+) -> list[int]:
+    """Statement indices in greedy register-pressure order (see :attr:`Program.statements`),
+    ties broken by ``rank``; a heap with lazily refreshed priorities, O(N log N)."""
+    n_assign = sum(1 for s in statements if isinstance(s, Assign))
+    reads = [sorted(t for t in o if isinstance(t, int)) for o in operands]
     readers: dict[int, list[int]] = {}  # temp → statements reading it
     for k, temps in enumerate(reads):
         for t in temps:
@@ -139,21 +314,21 @@ def _pressure_order(program: Program) -> tuple[Assign | Store, ...]:
     missing = [len(temps) for temps in reads]  # inputs not yet computed
     placed = [False] * len(statements)
 
-    def priority(k: int) -> tuple[int, int]:
+    def priority(k: int) -> tuple[int, int, int]:
         creates = 1 if k < n_assign and remaining.get(k, 0) > 0 else 0  # temp k is assign k
         frees = sum(1 for t in reads[k] if remaining[t] == 1)
-        return creates - frees, k
+        return creates - frees, rank[k], k
 
     heap = [priority(k) for k in range(len(statements)) if missing[k] == 0]
     heapq.heapify(heap)
-    out: list[Assign | Store] = []
+    out: list[int] = []
     while heap:
         entry = heapq.heappop(heap)
-        k = entry[1]
+        k = entry[-1]
         if placed[k] or entry != priority(k):  # stale: a better entry was pushed
             continue
         placed[k] = True
-        out.append(statements[k])
+        out.append(k)
         for t in reads[k]:
             remaining[t] -= 1
             if remaining[t] == 1:  # its last reader now frees it: a better priority
@@ -166,7 +341,7 @@ def _pressure_order(program: Program) -> tuple[Assign | Store, ...]:
                 if missing[user] == 0:
                     heapq.heappush(heap, priority(user))
     assert len(out) == len(statements), "the statements do not form a DAG"
-    return tuple(out)
+    return out
 
 
 def schedule(

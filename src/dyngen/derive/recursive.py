@@ -317,7 +317,22 @@ def christoffel_matrix(
     def along_axis(j: int, force: Spatial) -> Operand:  # S_jᵀ f
         return force[0][2] if bodies[j].joint is JointType.REVOLUTE else force[1][2]
 
-    seeds: list[tuple[Spatial, Spatial, Spatial]] = [((ZERO3, ZERO3),) * 3] * n
+    c: list[list[Operand]] = [[0.0] * n for _ in range(n)]
+
+    def chains(j: int, f_j: Spatial, g_j: Spatial, h_j: Spatial) -> None:
+        """Row and column j of C below the diagonal: the seeds carried to each frame i < j."""
+        c[j][j] = along_axis(j, f_j)
+        for i in range(j - 1, -1, -1):
+            f_j = _transport(f_j, motions[i + 1])
+            c[i][j] = along_axis(i, f_j)
+        for i in range(j - 1, -1, -1):
+            g_j = _transport(g_j, motions[i + 1])
+            ds = axis_rate(i)
+            c[j][i] = dot(g_j[0], ds[0]) + dot(g_j[1], ds[1])
+        for i in range(j - 1, -1, -1):
+            h_j = _transport(h_j, motions[i + 1])
+            c[j][i] = c[j][i] + along_axis(i, h_j)
+
     composite = ZERO_INERTIA
     rate = ZERO_INERTIA
     momentum: Spatial = (ZERO3, ZERO3)
@@ -338,24 +353,11 @@ def christoffel_matrix(
             vadd(i_sdot[1], vadd(rate_s[1], cross_l[1])),
         )
         h_j = (vsub(rate_s[0], cross_l[0]), vsub(rate_s[1], cross_l[1]))
-        seeds[j] = (f_j, _apply(composite, s), h_j)
+        # carried down at once, so that a link's 18 seed values never wait for the others
+        # (Panda C, gcc 12: 2233 -> 2174 instructions per call)
+        chains(j, f_j, _apply(composite, s), h_j)
         if j > 0:
             momentum = _transport(momentum, motions[j])
             composite = _to_parent(graph, body, motions[j], sym_q[j], composite)
             rate = _to_parent(graph, body, motions[j], sym_q[j], rate)
-    c: list[list[Operand]] = [[0.0] * n for _ in range(n)]
-    # the forces are carried down only now, so that the composites are dead by then
-    for j in range(n):
-        f_j, g_j, h_j = seeds[j]
-        c[j][j] = along_axis(j, f_j)
-        for i in range(j - 1, -1, -1):
-            f_j = _transport(f_j, motions[i + 1])
-            c[i][j] = along_axis(i, f_j)
-        for i in range(j - 1, -1, -1):
-            g_j = _transport(g_j, motions[i + 1])
-            ds = axis_rate(i)
-            c[j][i] = dot(g_j[0], ds[0]) + dot(g_j[1], ds[1])
-        for i in range(j - 1, -1, -1):
-            h_j = _transport(h_j, motions[i + 1])
-            c[j][i] = c[j][i] + along_axis(i, h_j)
     return tuple(tuple(graph.lift(x) for x in row) for row in c)
