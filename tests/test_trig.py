@@ -92,6 +92,25 @@ def test_inline_sincos_special_values(precision, tmp_path):
     np.testing.assert_allclose(c[3:], np.cos(x[3:].astype(np.float64)).astype(x.dtype), rtol=1e-6)
 
 
+@pytest.mark.parametrize("precision", ["double", "float"])
+def test_inline_sincos_lane_does_not_depend_on_its_neighbours(precision, tmp_path):
+    """A huge angle sends the whole call down the checking path, but only angles beyond the
+    libm bound (1e5 rad in double, 1e4 in float) take libm's value: every other angle keeps
+    the inline result it has in a call of its own, bit for bit, including those between
+    the quick test's bound (2^15 quarter turns, 2^12 in float) and libm's."""
+    sincos = sincos_library(tmp_path, precision, "gcc")
+    top = 1e5 if precision == "double" else 1e4
+    rng = np.random.default_rng(1)
+    angles = np.concatenate([rng.uniform(-4, 4, 100), rng.uniform(0.5, 1.0, 100) * top, [top]])
+    x, s, c = sincos(angles)
+    libm = np.sin(x.astype(np.float64)).astype(x.dtype)
+    assert (s != libm).any()  # else a call that used libm throughout would pass unnoticed
+    for huge in (3e7, np.inf, np.nan):
+        _, s_h, c_h = sincos(np.append(angles, huge))
+        np.testing.assert_array_equal(s_h[:-1], s)
+        np.testing.assert_array_equal(c_h[:-1], c)
+
+
 def test_nan_propagates_through_generated_functions(tmp_path):
     from dyngen.check import CDynamics, compile_shared
 
