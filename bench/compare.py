@@ -249,27 +249,31 @@ def build_all(
     write_if_changed(build / "pin_models.inc", "\n".join(builders + table))
 
     harness = HERE / "harness"
-    objs = []
-    for r in robots:
-        obj = build / f"{r.name}_dynamics.o"
-        run(["gcc", *CFLAGS, "-std=c99", "-c", str(gen / f"{r.name}_dynamics.c"), "-o", str(obj)])
-        objs.append(str(obj))
-    exes = {"dyngen": build / "dyngen_driver"}
-    run(
-        [
-            "gcc",
-            *CFLAGS,
-            "-std=c99",
-            f"-I{build}",
-            f"-I{gen}",
-            f"-I{harness}",
-            str(harness / "dyngen_driver.c"),
-            *objs,
-            "-lm",
-            "-o",
-            str(exes["dyngen"]),
-        ]
-    )
+    exes = {}
+    # dyngen's code is C99 and is measured as such; "dyngen_gnu" is the same source in gcc's
+    # default GNU C mode, where -ffp-contract=fast lets gcc fuse a*b + c across statements too
+    for side, std in (("dyngen", ["-std=c99"]), ("dyngen_gnu", [])):
+        objs = []
+        for r in robots:
+            obj = build / f"{r.name}_dynamics{'' if std else '_gnu'}.o"
+            run(["gcc", *CFLAGS, *std, "-c", str(gen / f"{r.name}_dynamics.c"), "-o", str(obj)])
+            objs.append(str(obj))
+        exes[side] = build / f"{side}_driver"
+        run(
+            [
+                "gcc",
+                *CFLAGS,
+                *std,
+                f"-I{build}",
+                f"-I{gen}",
+                f"-I{harness}",
+                str(harness / "dyngen_driver.c"),
+                *objs,
+                "-lm",
+                "-o",
+                str(exes[side]),
+            ]
+        )
 
     defs = [
         "-DBOOST_MPL_LIMIT_LIST_SIZE=30",
@@ -529,6 +533,8 @@ def panda_rows(res: dict) -> tuple[list[str], list[list[str]]] | None:
         "met",
         "dyngen instr w/o libm",
         "met",
+        "dyngen instr, GNU C",
+        "met",
         "dyngen ops",
         "met",
         "Pinocchio-CasADi (issue)",
@@ -558,6 +564,8 @@ def panda_rows(res: dict) -> tuple[list[str], list[list[str]]] | None:
                 met(d, t),
                 fmt(d_own, ".0f"),
                 met(d_own, t),
+                fmt(ir.get("dyngen_gnu"), ".0f"),
+                met(ir.get("dyngen_gnu"), t),
                 fmt(ops, "d"),
                 met(ops, t),
                 str(CASADI_REFERENCE.get(f, "-")),
@@ -571,7 +579,9 @@ def panda_rows(res: dict) -> tuple[list[str], list[list[str]]] | None:
 PANDA_NOTE = (
     "instr: callgrind x86 instructions per call, driver loop (~10) and libm's sin/cos included; "
     "w/o libm: those outside libm (dyngen computes its sines and cosines inline, in one vectorised loop "
-    "per call); ops: dyngen's own count of arithmetic operations and libm calls (bench/derive.py). The issue "
+    "per call); GNU C: the same dyngen source compiled without -std=c99 (gcc's default gnu17, whose "
+    "-ffp-contract=fast also fuses products that the C99 build keeps shared); ops: dyngen's own count "
+    "of arithmetic operations and libm calls (bench/derive.py). The issue "
     "does not say how its figures were counted; if they are CasADi's Function.n_instructions() (SX "
     "algorithm steps, one per operation), they compare with 'ops' rather than with machine instructions."
 )
@@ -701,7 +711,7 @@ def main(argv: list[str] | None = None) -> int:
 
         if not args.no_callgrind:
             n1, n2 = args.cg_calls
-            for side in sides:
+            for side in (*sides, "dyngen_gnu") if robot.name == "panda" else sides:
                 for f in FUNCS:
                     total, libm = instructions(
                         exes[side], robot.name, states, f, n1, n2, args.build / "callgrind.out"
@@ -747,6 +757,7 @@ def main(argv: list[str] | None = None) -> int:
         "dyngen_source": dyngen_source(args.dyngen_src),
         "flags": {
             "dyngen": "gcc " + " ".join(CFLAGS) + " -std=c99",
+            "dyngen_gnu": "gcc " + " ".join(CFLAGS) + " (GNU C: gcc's default gnu17)",
             "pinocchio": "g++ -std=c++17 " + " ".join(CFLAGS) + " -DNDEBUG (header-only)",
             "pinlib": "g++ -std=c++17 -O3 -DNDEBUG, calls into libpinocchio_default.so as shipped",
         },
