@@ -31,6 +31,14 @@ def test_hash_consing_shares_nodes(g):
     assert len(g.nodes) - before == 2  # one add, one mul: the rest already existed
 
 
+def test_a_difference_and_its_mirror_share_one_node(g):
+    x, y = g.symbol("x"), g.symbol("y")
+    d = x - y
+    assert (y - x).op == "neg" and (y - x).args[0] is d
+    assert operation_count([d, y - x]) == {"sub": 1, "neg": 1}
+    assert (x + (y - x)).op == "sub"  # the negation folds into its reader: x - (x - y)
+
+
 def test_operation_count_counts_shared_nodes_once(g):
     x, y = g.symbol("x"), g.symbol("y")
     s = x * y + x

@@ -2,7 +2,8 @@
 
 Every expression is a node in a hash-consed DAG, so an expression built twice is the same
 node (common subexpressions are shared by construction, never re-expanded), and every
-constructor folds constants and the identities x+0, x*1, x*0, -(-x) as it builds. Sizes
+constructor folds constants and the identities x+0, x*1, x*0, -(-x) as it builds (and
+b - a, once a - b exists, is built as -(a - b)). Sizes
 therefore grow with the number of *distinct* operations, not with the size of the printed
 tree, which is what keeps the derivation polynomial in the number of joints.
 
@@ -156,6 +157,9 @@ class ExprGraph:
             return self.add(a, self.const(-b.value))
         if a.op == CONST and a.value < 0.0:
             return self.neg(self.add(self.const(-a.value), b))
+        mirrored = self._table.get((SUB, (b.index, a.index), None))
+        if mirrored is not None:  # b - a exists: a - b is its negation, not a second node
+            return self.neg(mirrored)
         return self._node(SUB, (a, b))
 
     def mul(self, a: Operand, b: Operand) -> Expr:

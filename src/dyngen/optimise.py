@@ -121,6 +121,10 @@ class Program:
            machine with 16 floating-point registers store the fewest temporaries
            (:func:`_spill_count`); ties go to the first.
 
+        4. A product that only feeds p + q and p - q (or q - p) stays one product in any
+           compiler mode: its later use is written p·1 ± q, a fused operation that rounds
+           exactly as p ± q does (:func:`_keep_sum_and_difference_products`).
+
         Deterministic: a pure function of the program. The NumPy target prints
         :attr:`assigns` instead, whose statements are trees: fewer, longer lines cost
         Python less. Measured on the Panda (gcc 12 -O3 -march=native, instructions per
@@ -145,7 +149,7 @@ class Program:
             )
         orders = [_pressure_order(statements, reads, rank) for rank in ranks]
         best = min(orders, key=lambda order: _spill_count(order, reads))
-        return tuple(statements[k] for k in best)
+        return _keep_sum_and_difference_products([statements[k] for k in best])
 
 
 Operand = int | Input | Trig  # a temporary (by index) or a value that lives in memory
@@ -232,11 +236,10 @@ def _spill_count(order: Sequence[int], reads: Sequence[list[Operand]], registers
     stored: set[int] = set()
 
     def make_room(keep: Sequence[Operand]) -> None:
-        if len(in_registers) < registers:
+        candidates = [v for v in in_registers if v not in keep]
+        if len(in_registers) < registers or not candidates:  # else: one operand from memory
             return
-        victim = max(
-            (v for v in in_registers if v not in keep), key=lambda v: (next_use(v), first_read[v])
-        )
+        victim = max(candidates, key=lambda v: (next_use(v), first_read[v]))
         in_registers.discard(victim)
         if isinstance(victim, int) and next_use(victim) < never:
             stored.add(victim)
@@ -297,6 +300,73 @@ def _split_for_registers(
         out.append(Assign(len(out), term))
     split_stores = [Store(s.array, s.index, root(s.term)) for s in stores]  # appends to out
     return out, split_stores
+
+
+def _keep_sum_and_difference_products(
+    ordered: list[Assign | Store],
+) -> tuple[Assign | Store, ...]:
+    """Write the later of the two uses of each product p read only by p + q and p - q (or
+    q - p, the same q) as p·1 ± q, which the C printer fuses into one call.
+
+    In GNU C mode gcc contracts a product across statements when every reader adds or
+    subtracts it: the pair becomes two fused operations on p's two factors and q, three
+    values still live, and each then costs a register copy (the Panda's τ: 747 → 766
+    instructions per call with gcc 12). A reader that is a call keeps the product; p·1 + q
+    rounds exactly as p + q, and the product dies there, so the fused operation overwrites
+    it in place. (The off-diagonal pairs ω_x ω_y ± ω̇_z of Khalil's U = S(ω̇) + S(ω)² in
+    the Newton-Euler pass are this pattern.)
+    """
+    products = {
+        s.temp
+        for s in ordered
+        if isinstance(s, Assign) and isinstance(s.term, Op) and s.term.op == MUL
+    }
+    uses: dict[int, list[tuple[int, Op]]] = {}  # product → (statement, the sum reading it)
+    disqualified: set[int] = set()
+
+    def walk(term: Term, position: int, parent: Op | None) -> None:
+        if isinstance(term, Temp) and term.index in products:
+            plain_sum = (
+                parent is not None
+                and parent.op in (ADD, SUB)
+                and not any(isinstance(a, Op) and a.op == MUL for a in parent.args)
+            )
+            if plain_sum:
+                uses.setdefault(term.index, []).append((position, parent))
+            else:
+                disqualified.add(term.index)
+        elif isinstance(term, Op):
+            for a in term.args:
+                walk(a, position, term)
+
+    for position, s in enumerate(ordered):
+        walk(s.term, position, None)
+    rewrite: dict[int, tuple[int, Op]] = {}  # statement → (product, the sum to rewrite)
+    for p, readers in uses.items():
+        if p in disqualified or len(readers) != 2:
+            continue
+        (_, first), (position, second) = readers
+        q1, q2 = (next((a for a in s.args if a != Temp(p)), None) for s in (first, second))
+        if q1 is not None and q1 == q2 and {first.op, second.op} == {ADD, SUB}:
+            rewrite.setdefault(position, (p, second))
+
+    def fix(term: Term, p: int, target: Op) -> Term:
+        if term is target:
+            return Op(
+                term.op,
+                tuple(Op(MUL, (a, Literal(1.0))) if a == Temp(p) else a for a in term.args),
+            )
+        if isinstance(term, Op):
+            return Op(term.op, tuple(fix(a, p, target) for a in term.args))
+        return term
+
+    out: list[Assign | Store] = []
+    for position, s in enumerate(ordered):
+        if position in rewrite:
+            term = fix(s.term, *rewrite[position])
+            s = Assign(s.temp, term) if isinstance(s, Assign) else Store(s.array, s.index, term)
+        out.append(s)
+    return tuple(out)
 
 
 def _pressure_order(
