@@ -1,9 +1,18 @@
 """How programs are written down for a C compiler: one operation per statement, the order
 with the fewest spills, and products a GNU-mode compiler cannot duplicate."""
 
+import math
+import random
+from fractions import Fraction
+
+import pytest
+from conftest import ROOT
+
 from dyngen.emit.printers import CPrinter
 from dyngen.expr import ExprGraph
-from dyngen.optimise import Input, Op, _spill_count, schedule
+from dyngen.load import load_robot
+from dyngen.optimise import Input, Literal, Op, Store, Temp, Trig, _spill_count, schedule
+from dyngen.pipeline import GenerateConfig, code_unit
 
 
 def c_lines(outputs, symbols):
@@ -55,3 +64,65 @@ def test_spill_count_is_belady_on_a_small_machine():
     order = [0, 1, 2, 3, 4]
     reads = [[Input("x", 0)], [Input("x", 1)], [0, 1], [1, 2], [0, 3]]
     assert _spill_count(order, reads, registers=2) == 1
+
+
+def fma(a, b, c):
+    return float(Fraction(a) * Fraction(b) + Fraction(c))  # one rounding
+
+
+def evaluate_as_printed(statements, angles, inputs):
+    """Run statements the way the C printer writes them: a product directly under a sum or
+    difference fused (left operand first), every other operation rounded on its own; a
+    temporary read before its statement is an error."""
+    temps, out = {}, {}
+
+    def value(t):
+        if isinstance(t, Literal):
+            return t.value
+        if isinstance(t, Input):
+            return inputs[t.array][t.index]
+        if isinstance(t, Trig):
+            a = value(angles[t.slot])
+            return math.sin(a) if t.kind == "s" else math.cos(a)
+        if isinstance(t, Temp):
+            return temps[t.index]  # KeyError: read before written
+        x = t.args
+        if t.op in ("add", "sub"):
+            sign = 1.0 if t.op == "add" else -1.0
+            if isinstance(x[0], Op) and x[0].op == "mul":
+                return fma(value(x[0].args[0]), value(x[0].args[1]), sign * value(x[1]))
+            if isinstance(x[1], Op) and x[1].op == "mul":
+                return fma(sign * value(x[1].args[0]), value(x[1].args[1]), value(x[0]))
+            return value(x[0]) + sign * value(x[1])
+        if t.op == "mul":
+            return value(x[0]) * value(x[1])
+        if t.op == "neg":
+            return -value(x[0])
+        if t.op == "div":
+            return value(x[0]) / value(x[1])
+        if t.op == "sign":
+            return float((value(x[0]) > 0) - (value(x[0]) < 0))
+        raise AssertionError(t.op)
+
+    for s in statements:
+        if isinstance(s, Store):
+            out[(s.array, s.index)] = value(s.term)
+        else:
+            assert s.temp not in temps
+            temps[s.temp] = value(s.term)
+    return out
+
+
+@pytest.mark.parametrize("robot", ["puma560", "panda", "stanford"])
+def test_statements_compute_what_the_program_computes_bit_for_bit(robot):
+    """Splitting, reordering and the p*1 rewrite change where values live, never a value."""
+    unit = code_unit(load_robot(ROOT / "robots" / f"{robot}.yaml").robot, GenerateConfig())
+    rng = random.Random(5)
+    for f in unit.functions:
+        p = f.program
+        inputs = {a: [rng.uniform(-2, 2) for _ in range(64)] for a in ("q", "qd", "qdd", "tau")}
+        trees = evaluate_as_printed([*p.assigns, *p.stores], p.angles, inputs)
+        split = evaluate_as_printed(p.statements, p.angles, inputs)
+        assert split.keys() == trees.keys()
+        for k, v in trees.items():
+            assert split[k] == v or (math.isnan(v) and math.isnan(split[k])), (f.spec.name, k)

@@ -13,6 +13,7 @@ from __future__ import annotations
 import heapq
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
+from functools import cached_property
 
 from .expr import ADD, CONST, COS, MUL, SIGN, SIN, SUB, SYM, Expr, ancestors
 
@@ -103,7 +104,7 @@ class Program:
     def operations(self) -> int:
         return sum(self.op_counts.values())
 
-    @property
+    @cached_property
     def statements(self) -> tuple[Assign | Store, ...]:
         """The program as a compiler should see it: one operation (or one a·b ± c) per
         statement, in an order that keeps few temporaries live at once.
@@ -121,9 +122,10 @@ class Program:
            machine with 16 floating-point registers store the fewest temporaries
            (:func:`_spill_count`); ties go to the first.
 
-        4. A product that only feeds p + q and p - q (or q - p) stays one product in any
-           compiler mode: its later use is written p·1 ± q, a fused operation that rounds
-           exactly as p ± q does (:func:`_keep_sum_and_difference_products`).
+        4. A product that only feeds p + q and p - q (or q - p) stays one product also in
+           GNU C mode, where the FMA macro is the fused builtin: its later use is written
+           p·1 ± q, a fused operation that rounds exactly as p ± q does
+           (:func:`_keep_sum_and_difference_products`).
 
         Deterministic: a pure function of the program. The NumPy target prints
         :attr:`assigns` instead, whose statements are trees: fewer, longer lines cost
@@ -220,44 +222,45 @@ def _spill_count(order: Sequence[int], reads: Sequence[list[Operand]], registers
     copies around destructive fused multiply-adds), but across the candidates of the
     PUMA's and the Panda's functions it ranks them better than counting loads as well.
     """
+    ids: dict[Operand, int] = {}  # operands numbered by first read: deterministic ties
+    read = [[ids.setdefault(v, len(ids)) for v in reads[k]] for k in order]
     never = len(order)
-    uses: dict = {}
-    for position, k in enumerate(order):
-        for v in reads[k]:
-            uses.setdefault(v, []).append(position)
-    cursor = dict.fromkeys(uses, 0)
-    first_read = {v: n for n, v in enumerate(uses)}  # ties: deterministic, not by hash
+    upcoming = [never] * len(ids)
+    read_next: list[list[int]] = [[] for _ in order]  # per read, the operand's next read
+    for position in range(len(order) - 1, -1, -1):
+        read_next[position] = [upcoming[v] for v in read[position]]
+        for v in read[position]:
+            upcoming[v] = position
+    is_temp = [isinstance(v, int) for v in ids]
+    next_use = upcoming[:]  # of each operand, as of now
+    in_registers: set[int] = set()
+    stored = [False] * len(ids)
 
-    def next_use(v) -> int:
-        u = uses.get(v)
-        return u[cursor[v]] if u is not None and cursor[v] < len(u) else never
-
-    in_registers: set[Operand] = set()
-    stored: set[int] = set()
-
-    def make_room(keep: Sequence[Operand]) -> None:
-        candidates = [v for v in in_registers if v not in keep]
-        if len(in_registers) < registers or not candidates:  # else: one operand from memory
+    def make_room(keep: Sequence[int]) -> None:
+        if len(in_registers) < registers:
             return
-        victim = max(candidates, key=lambda v: (next_use(v), first_read[v]))
-        in_registers.discard(victim)
-        if isinstance(victim, int) and next_use(victim) < never:
-            stored.add(victim)
+        candidates = [v for v in in_registers if v not in keep]
+        if candidates:  # else: one operand comes from memory
+            victim = max(candidates, key=lambda v: (next_use[v], v))
+            in_registers.discard(victim)
+            if is_temp[victim] and next_use[victim] < never:
+                stored[victim] = True
 
-    for k in order:
-        operands = reads[k]
+    for position, k in enumerate(order):
+        operands = read[position]
         for v in operands:
             if v not in in_registers:
                 make_room(operands)
                 in_registers.add(v)
-        for v in operands:
-            cursor[v] += 1
-            if next_use(v) == never:
+        for v, later in zip(operands, read_next[position], strict=True):
+            next_use[v] = later
+            if later == never:
                 in_registers.discard(v)
-        if k in uses:  # an assignment read later (temp k is statement k)
+        defined = ids.get(k)  # temp k is statement k; absent if nothing reads it
+        if defined is not None:
             make_room(())
-            in_registers.add(k)
-    return len(stored)
+            in_registers.add(defined)
+    return sum(stored)
 
 
 def _split_for_registers(
@@ -285,20 +288,11 @@ def _split_for_registers(
         out.append(Assign(len(out), op))
         return Temp(len(out) - 1)
 
-    def root(term: Term) -> Term:
-        if not isinstance(term, Op):
-            return hoist(term, True)
-        sum_ = term.op in (ADD, SUB)
-        return Op(
-            term.op,
-            tuple(hoist(a, sum_ and isinstance(a, Op) and a.op == MUL) for a in term.args),
-        )
-
     for a in assigns:
-        term = root(a.term)
+        term = hoist(a.term, True)
         renamed[a.temp] = len(out)
         out.append(Assign(len(out), term))
-    split_stores = [Store(s.array, s.index, root(s.term)) for s in stores]  # appends to out
+    split_stores = [Store(s.array, s.index, hoist(s.term, True)) for s in stores]  # appends
     return out, split_stores
 
 

@@ -320,7 +320,7 @@ def christoffel_matrix(
     c: list[list[Operand]] = [[0.0] * n for _ in range(n)]
 
     def chains(j: int, f_j: Spatial, g_j: Spatial, h_j: Spatial) -> None:
-        """Row and column j of C below the diagonal: the seeds carried to each frame i < j."""
+        """C_jj, and C_ij and C_ji for every i < j: link j's seeds carried to each frame i."""
         c[j][j] = along_axis(j, f_j)
         for i in range(j - 1, -1, -1):
             f_j = _transport(f_j, motions[i + 1])
