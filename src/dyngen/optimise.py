@@ -304,8 +304,9 @@ def _keep_sum_and_difference_products(
 
     In GNU C mode gcc contracts a product across statements when every reader adds or
     subtracts it: the pair becomes two fused operations on p's two factors and q, three
-    values still live, and each then costs a register copy (the Panda's τ: 747 → 766
-    instructions per call with gcc 12). A reader that is a call keeps the product; p·1 + q
+    values still live, and each then costs a register copy (without this rewrite, the
+    Panda's τ with gcc 12: 747 instructions per call under -std=c99, 766 in GNU C; with
+    it, 741 in both). A reader that is a call keeps the product; p·1 + q
     rounds exactly as p + q, and the product dies there, so the fused operation overwrites
     it in place. (The off-diagonal pairs ω_x ω_y ± ω̇_z of Khalil's U = S(ω̇) + S(ω)² in
     the Newton-Euler pass are this pattern.)
