@@ -406,11 +406,9 @@ def test_report_lists_estimates_condition_and_residuals(arm, identified_a):
     assert f"wrote {identified_a[0]}" in result.stderr
 
 
-def test_identified_planar_arm_keeps_exact_angles(tmp_path):
-    """A robot without motors or friction in its file: blocks appear only for what is found."""
-    robot = load_robot(PLANAR).robot
-    reference = ReferenceRobot.from_file(PLANAR)
-    t = np.linspace(0, 5, 300, endpoint=False)
+def _planar_trajectory(samples: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """q, q̇, q̈ of two sinusoids over 5 s (exact derivatives), for the planar 2R arm."""
+    t = np.linspace(0, 5, samples, endpoint=False)
     q = np.column_stack([np.sin(2 * np.pi * 0.2 * t), 0.5 + np.cos(2 * np.pi * 0.6 * t)])
     qd = np.column_stack(
         [0.4 * np.pi * np.cos(0.4 * np.pi * t), -1.2 * np.pi * np.sin(1.2 * np.pi * t)]
@@ -418,6 +416,14 @@ def test_identified_planar_arm_keeps_exact_angles(tmp_path):
     qdd = np.column_stack(
         [-((0.4 * np.pi) ** 2) * q[:, 0], -((1.2 * np.pi) ** 2) * (q[:, 1] - 0.5)]
     )
+    return q, qd, qdd
+
+
+def test_identified_planar_arm_keeps_exact_angles(tmp_path):
+    """A robot without motors or friction in its file: blocks appear only for what is found."""
+    robot = load_robot(PLANAR).robot
+    reference = ReferenceRobot.from_file(PLANAR)
+    q, qd, qdd = _planar_trajectory(300)
     tau = _torques(reference, q, qd, qdd)  # exact: the nominal model is the truth
     _write_csv(
         tmp_path / "log.csv",
@@ -437,14 +443,7 @@ def test_noisy_log_of_a_robot_without_friction_gives_a_loadable_file(tmp_path):
     warning), so dyngen accepts the identified file (a review finding)."""
     reference = ReferenceRobot.from_file(PLANAR)
     rng = np.random.default_rng(5)
-    t = np.linspace(0, 5, 400, endpoint=False)
-    q = np.column_stack([np.sin(2 * np.pi * 0.2 * t), 0.5 + np.cos(2 * np.pi * 0.6 * t)])
-    qd = np.column_stack(
-        [0.4 * np.pi * np.cos(0.4 * np.pi * t), -1.2 * np.pi * np.sin(1.2 * np.pi * t)]
-    )
-    qdd = np.column_stack(
-        [-((0.4 * np.pi) ** 2) * q[:, 0], -((1.2 * np.pi) ** 2) * (q[:, 1] - 0.5)]
-    )
+    q, qd, qdd = _planar_trajectory(400)
     tau = _torques(reference, q, qd, qdd)
     tau = tau + 0.01 * tau.std(axis=0) * rng.standard_normal(tau.shape)
     _write_csv(

@@ -232,7 +232,7 @@ def info(robot_file: Path, base: bool, timings: bool, as_json: bool, strict: boo
 
         robot = _load(robot_file, strict).robot
         stages = Stages()
-        unit = code_unit(robot, GenerateConfig(), stages)
+        unit = code_unit(robot, GenerateConfig(targets=()), stages)  # counts only, no source
         data = robot_info(robot, unit, stages.times if timings else None, base)
         click.echo(json.dumps(data, indent=2) if as_json else format_info(data))
 

@@ -2,10 +2,11 @@
 
 Constants are already folded and common subexpressions already shared by the expression
 graph (:mod:`dyngen.expr`), so this stage decides *how the DAG is written down*: dead nodes
-are dropped, a node used more than once (or a trigonometric call) gets a temporary, nodes
-used once are inlined into their single user while the statement stays short (many short
-statements compile faster than a few huge ones), and the statements are ordered to keep
-few temporaries live at once (:attr:`Program.statements`), deterministically.
+are dropped, a node used more than once (or a trigonometric call) gets a temporary, and
+nodes used once are inlined into their single user while the statement stays short: the
+trees the NumPy target prints. For C, :attr:`Program.statements` splits them into one
+operation per statement and orders those to keep few temporaries live at once,
+deterministically.
 """
 
 from __future__ import annotations
@@ -121,7 +122,6 @@ class Program:
            stores (:func:`_postorder_rank`). The order kept is the one that makes a
            machine with 16 floating-point registers store the fewest temporaries
            (:func:`_spill_count`); ties go to the first.
-
         4. A product that only feeds p + q and p - q (or q - p) stays one product also in
            GNU C mode, where the FMA macro is the fused builtin: its later use is written
            p·1 ± q, a fused operation that rounds exactly as p ± q does
@@ -275,7 +275,8 @@ def _split_for_registers(
     renamed: dict[int, int] = {}
     out: list[Assign] = []
 
-    def hoist(term: Term, fused: bool) -> Term:
+    def hoist(term: Term, stays: bool) -> Term:
+        """The term with its operands split out; itself too unless ``stays``."""
         if isinstance(term, Temp):
             return Temp(renamed[term.index])
         if not isinstance(term, Op):
@@ -283,7 +284,7 @@ def _split_for_registers(
         sum_ = term.op in (ADD, SUB)
         args = tuple(hoist(a, sum_ and isinstance(a, Op) and a.op == MUL) for a in term.args)
         op = Op(term.op, args)
-        if fused:
+        if stays:
             return op
         out.append(Assign(len(out), op))
         return Temp(len(out) - 1)

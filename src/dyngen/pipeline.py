@@ -10,7 +10,7 @@ from .derive.regressor import parameter_names, standard_parameters
 from .emit import CodeUnit, Target, render
 from .errors import Diagnostic
 from .expr import ancestors, evaluate, evaluate_batch
-from .functions import generate_functions
+from .functions import SCALAR, generate_functions
 from .model import Robot
 from .progress import NO_STAGES, Stages
 
@@ -71,6 +71,11 @@ def code_unit(robot: Robot, config: GenerateConfig, stages: Stages = NO_STAGES) 
         functions = tuple(
             generate_functions(derivations, base, fallback=recursive, progress=progress)
         )
+    if Target.C in config.targets:
+        with stages.stage("optimise (C statement order)"):
+            for f in functions:
+                if f.spec.kind != SCALAR:  # the C template prints a scalar's trees
+                    _ = f.program.statements  # cached on the program: computed once, here
     routes = sorted({f.method.value for f in functions})
     return CodeUnit(
         robot,

@@ -12,7 +12,20 @@ from collections.abc import Sequence
 
 from ..expr import Expr, ExprGraph, Operand, derivative, operation_count
 from ..kinematics import Body, Symbols, Transform, joint_chain, joint_motion
-from ..linalg import Z_AXIS, ZERO3, Mat3, Vec3, cross, dot, matvec, scale, tmatvec, vadd, vsub
+from ..linalg import (
+    Z_AXIS,
+    ZERO3,
+    Mat3,
+    Vec3,
+    cross,
+    dot,
+    matvec,
+    mscale,
+    scale,
+    tmatvec,
+    vadd,
+    vsub,
+)
 from ..model import JointType, Robot
 from ..rigid_body import ZERO_INERTIA, SpatialInertia, rotated_about_z
 from . import Dynamics, Method
@@ -263,9 +276,7 @@ def _inertia_rate(inertia: SpatialInertia, omega: Vec3, u: Vec3) -> SpatialInert
 
 def _halved(inertia: SpatialInertia) -> SpatialInertia:
     return SpatialInertia(
-        0.5 * inertia.mass,
-        scale(0.5, inertia.first_moment),
-        tuple(scale(0.5, row) for row in inertia.inertia),  # type: ignore[arg-type]
+        0.5 * inertia.mass, scale(0.5, inertia.first_moment), mscale(0.5, inertia.inertia)
     )
 
 
