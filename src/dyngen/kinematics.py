@@ -1,16 +1,21 @@
-"""Stage 2, kinematics: DH rows → joint-frame chain and symbolic link frames.
+"""Stage 2, kinematics: the robot's links → a tree of joint frames and symbolic link frames.
 
-Both DH conventions are brought to one form. Each DH transform splits as
-A_i = P_i · J(q_i) · Q_i with J a rotation about (revolute) or translation along (prismatic)
-the local z axis and P_i, Q_i constant:
+Every way of placing a joint is brought to one form. Each transform A_i from the parent's
+link frame to link frame i splits as A_i = P_i · J(q_i) · Q_i with J a rotation about
+(revolute) or translation along (prismatic) the local z axis and P_i, Q_i constant:
 
     standard  A_i = Rz(q_i) · [Rz(θ_i) Tz(d_i) Tx(a_i) Rx(α_i)]      P_i = 1
     modified  A_i = [Rx(α_{i−1}) Tx(a_{i−1}) Rz(θ_i) Tz(d_i)] · Rz(q_i)    Q_i = 1
+    frames    A_i = [R(rpy) | xyz] · M(axis, q_i) = ([R(rpy) | xyz] R_a) · Rz(q_i) · R_aᵀ
 
-(prismatic: Tz(q_i) in place of Rz(q_i); rotations about z and translations along z commute).
-The *joint frame* F_i = F_{i−1} · Q_{i−1} P_i · J(q_i) has joint i's axis as its z axis and
-carries link i rigidly, so every dynamics algorithm sees one uniform chain; link frame i
-(the frame the robot file's ``com`` and ``inertia`` are given in) is F_i · Q_i.
+(prismatic: Tz(q_i) in place of Rz(q_i); rotations about z and translations along z commute;
+R_a is a constant rotation taking z to the joint's axis, so M(axis, q) = R_a J(q) R_aᵀ).
+The *joint frame* F_i = F_λ(i) · Q_λ(i) P_i · J(q_i), λ(i) the parent, has joint i's axis
+as its z axis and carries link i rigidly, so every dynamics algorithm sees one uniform tree;
+link frame i (the frame the robot file's ``com`` and ``inertia`` are given in) is F_i · Q_i.
+
+A mimic joint's q_i is multiplier · q_k + offset of its master's coordinate k: the bodies see
+the joint's own angle, and the derivation maps the result back to the coordinates.
 """
 
 from __future__ import annotations
@@ -18,7 +23,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from .expr import Expr, ExprGraph, Operand
-from .linalg import IDENTITY, ZERO3, Mat3, Vec3, matmul, matvec, vadd
+from .linalg import IDENTITY, ZERO3, Mat3, Vec3, matmul, matvec, transpose, vadd
 from .model import Angle, Convention, JointType, Link, Parameter, Robot, Scalar
 from .quantity import cos_sin
 from .rigid_body import SpatialInertia
@@ -41,6 +46,7 @@ class Symbols:
     qdd: tuple[Expr, ...]
     tau: tuple[Expr, ...]
     params: tuple[Expr, ...]
+    coordinates: tuple[tuple[int, float, float], ...] = ()  # Robot.coordinates
 
     @classmethod
     def create(cls, graph: ExprGraph, robot: Robot) -> Symbols:
@@ -55,7 +61,29 @@ class Symbols:
             vector("qdd", n),
             vector("tau", n),
             vector("param", len(robot.parameters)),
+            robot.coordinates,
         )
+
+    def _per_link(self, values: tuple[Expr, ...], offset: bool) -> tuple[Expr, ...]:
+        g = self.graph
+        out = []
+        for k, multiplier, shift in self.coordinates:
+            x = values[k] if multiplier == 1.0 else g.mul(multiplier, values[k])
+            out.append(g.add(x, shift) if offset and shift != 0.0 else x)
+        return tuple(out)
+
+    @property
+    def link_q(self) -> tuple[Expr, ...]:
+        """Each link's joint position: its coordinate's, or a mimic's multiplier · q + offset."""
+        return self._per_link(self.q, offset=True)
+
+    @property
+    def link_qd(self) -> tuple[Expr, ...]:
+        return self._per_link(self.qd, offset=False)
+
+    @property
+    def link_qdd(self) -> tuple[Expr, ...]:
+        return self._per_link(self.qdd, offset=False)
 
     def value(self, x: Scalar) -> Operand:
         """A robot-file number as an operand: constants stay floats, parameters are symbols."""
@@ -93,8 +121,49 @@ def trans(x: Operand, y: Operand, z: Operand) -> Transform:
     return IDENTITY, (x, y, z)
 
 
+def axis_rotation(axis: tuple[float, float, float]) -> Mat3:
+    """R_a: a rotation with R_a z = axis (unit), exact for the six coordinate axes.
+
+    ±z: 1 or Rx(π); ±x and ±y: the quarter turns about y and x; otherwise the rotation
+    about z × axis by the angle between them (Rodrigues), so that the choice is canonical.
+    """
+    exact: dict[tuple[float, float, float], Mat3] = {
+        (0.0, 0.0, 1.0): IDENTITY,
+        (0.0, 0.0, -1.0): ((1.0, 0.0, 0.0), (0.0, -1.0, 0.0), (0.0, 0.0, -1.0)),
+        (1.0, 0.0, 0.0): ((0.0, 0.0, 1.0), (0.0, 1.0, 0.0), (-1.0, 0.0, 0.0)),
+        (-1.0, 0.0, 0.0): ((0.0, 0.0, -1.0), (0.0, 1.0, 0.0), (1.0, 0.0, 0.0)),
+        (0.0, 1.0, 0.0): ((1.0, 0.0, 0.0), (0.0, 0.0, 1.0), (0.0, -1.0, 0.0)),
+        (0.0, -1.0, 0.0): ((1.0, 0.0, 0.0), (0.0, 0.0, -1.0), (0.0, 1.0, 0.0)),
+    }
+    key = tuple(float(x) + 0.0 for x in axis)
+    if key in exact:
+        return exact[key]  # type: ignore[index]
+    x, y, z = axis
+    # rotation about k = (−y, x, 0)/|k| by θ with cos θ = z: R = 1 + S(v) + S(v)² / (1 + z)
+    v = (-y, x, 0.0)
+    f = 1.0 / (1.0 + z)
+    s_v = ((0.0, -v[2], v[1]), (v[2], 0.0, -v[0]), (-v[1], v[0], 0.0))
+    s_v2 = tuple(tuple(sum(s_v[r][k] * s_v[k][c] for k in range(3)) for c in range(3)) for r in range(3))
+    return tuple(  # type: ignore[return-value]
+        tuple((1.0 if r == c else 0.0) + s_v[r][c] + f * s_v2[r][c] for c in range(3))
+        for r in range(3)
+    )
+
+
+def frame_split(link: Link) -> tuple[Transform, Transform]:
+    """(P_i, Q_i) of a joint frame: P_i = [R(rpy) | xyz] R_a, Q_i = R_aᵀ (module docstring)."""
+    assert link.frame is not None
+    r_a = axis_rotation(link.frame.axis)
+    origin: Transform = (link.frame.rotation, link.frame.translation)  # type: ignore[assignment]
+    if r_a is IDENTITY:
+        return origin, IDENTITY_TRANSFORM
+    return compose(origin, (r_a, ZERO3)), (transpose(r_a), ZERO3)
+
+
 def dh_split(link: Link, convention: Convention, sym: Symbols) -> tuple[Transform, Transform]:
     """(P_i, Q_i) of the split A_i = P_i · J(q_i) · Q_i described in the module docstring."""
+    if link.frame is not None:
+        return frame_split(link)
     rz = rot_z(*sym.cos_sin(link.theta))
     rx = rot_x(*sym.cos_sin(link.alpha))
     tz = trans(0.0, 0.0, sym.value(link.d))
@@ -108,10 +177,10 @@ def dh_split(link: Link, convention: Convention, sym: Symbols) -> tuple[Transfor
 class Body:
     """Link i seen from its joint frame F_i.
 
-    ``placement`` is the constant transform F_{i−1} → F_i before the joint motion
-    (Q_{i−1} P_i); ``to_link_frame`` is Q_i; ``inertia`` is the link's rigid-body inertia
+    ``placement`` is the constant transform F_λ(i) → F_i before the joint motion
+    (Q_λ(i) P_i); ``to_link_frame`` is Q_i; ``inertia`` is the link's rigid-body inertia
     about the origin of F_i; ``rotor`` the reflected rotor inertia k_r² I_m (0 without a
-    motor).
+    motor); ``parent`` is λ(i), −1 for the fixed base.
     """
 
     joint: JointType
@@ -119,6 +188,7 @@ class Body:
     to_link_frame: Transform
     inertia: SpatialInertia
     rotor: Operand
+    parent: int = -1
 
 
 def link_inertia(link: Link, sym: Symbols) -> SpatialInertia:
@@ -137,16 +207,15 @@ def joint_chain(
     data when given, e.g. by symbols of the standard parameters for the regressor.
     """
     bodies: list[Body] = []
-    previous_q = IDENTITY_TRANSFORM
-    for i, link in enumerate(robot.links):
+    for i, (link, parent) in enumerate(zip(robot.links, robot.parents, strict=True)):
         p, q = dh_split(link, robot.convention, sym)
         inertia = inertias[i] if inertias is not None else link_inertia(link, sym)
         rotor: Operand = 0.0
         if link.motor is not None:
             ratio = sym.value(link.motor.gear_ratio)
             rotor = ratio * ratio * sym.value(link.motor.inertia)
-        bodies.append(Body(link.joint, compose(previous_q, p), q, inertia.moved(*q), rotor))
-        previous_q = q
+        parent_q = IDENTITY_TRANSFORM if parent < 0 else bodies[parent].to_link_frame
+        bodies.append(Body(link.joint, compose(parent_q, p), q, inertia.moved(*q), rotor, parent))
     return bodies
 
 
@@ -160,17 +229,16 @@ def joint_motion(graph: ExprGraph, body: Body, q: Expr) -> Transform:
 
 
 def joint_frames(graph: ExprGraph, bodies: list[Body], q: tuple[Expr, ...]) -> list[Transform]:
-    """Base → F_i for every joint frame, as symbolic transforms."""
+    """Base → F_i for every joint frame, as symbolic transforms (``q`` per link)."""
     frames: list[Transform] = []
-    current = IDENTITY_TRANSFORM
     for body, qi in zip(bodies, q, strict=True):
-        current = compose(current, joint_motion(graph, body, qi))
-        frames.append(current)
+        motion = joint_motion(graph, body, qi)
+        frames.append(motion if body.parent < 0 else compose(frames[body.parent], motion))
     return frames
 
 
 def link_frames(robot: Robot, sym: Symbols) -> list[Transform]:
-    """Base → link frame i = T_0i = A_1 ⋯ A_i, as symbolic transforms."""
+    """Base → link frame i = T_0i = A_root ⋯ A_i along the tree, as symbolic transforms."""
     bodies = joint_chain(robot, sym)
-    frames = joint_frames(sym.graph, bodies, sym.q)
+    frames = joint_frames(sym.graph, bodies, sym.link_q)
     return [compose(f, b.to_link_frame) for f, b in zip(frames, bodies, strict=True)]
