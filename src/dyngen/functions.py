@@ -82,7 +82,8 @@ FUNCTIONS: tuple[Function, ...] = (
     Function(
         "forward_dynamics",
         "Joint accelerations qdd solving B(q) qdd = tau - C(q, qd) qd - G(q) "
-        "- tau_f(qd) by an unrolled square-root-free Cholesky (L D L^T) factorisation of B",
+        "- tau_f(qd) by an unrolled square-root-free factorisation B = L^T D L (Featherstone's "
+        "LTDL: no fill-in outside each joint's ancestors)",
         ("q", "qd", "tau"),
         "qdd",
         VECTOR,

@@ -23,6 +23,8 @@ class Parameter:
     default: float
 
 
+ZERO_ANGLE = Quantity(0.0, Fraction(0))
+
 Scalar = float | Parameter
 Angle = Quantity | Parameter
 Vector3 = tuple[Scalar, Scalar, Scalar]
@@ -136,9 +138,9 @@ class Link:
 
     joint: JointType
     a: Scalar = 0.0
-    alpha: Angle = Quantity(0.0, Fraction(0))
+    alpha: Angle = ZERO_ANGLE
     d: Scalar = 0.0
-    theta: Angle = Quantity(0.0, Fraction(0))
+    theta: Angle = ZERO_ANGLE
     mass: Scalar = 0.0
     com: Vector3 = (0.0, 0.0, 0.0)
     inertia: Matrix3 = ((0.0, 0.0, 0.0), (0.0, 0.0, 0.0), (0.0, 0.0, 0.0))
@@ -188,7 +190,9 @@ class Robot:
     @property
     def parents(self) -> tuple[int, ...]:
         """λ(i): index of link i's parent link, −1 for the fixed base."""
-        return tuple(i - 1 if link.parent is None else link.parent for i, link in enumerate(self.links))
+        return tuple(
+            i - 1 if link.parent is None else link.parent for i, link in enumerate(self.links)
+        )
 
     @property
     def coordinate_links(self) -> tuple[int, ...]:

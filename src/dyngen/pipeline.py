@@ -141,13 +141,13 @@ def mass_matrix_warnings(robot: Robot, dynamics: Dynamics) -> list[Diagnostic]:
         for j in range(n):
             d[j] = b[j][j] - sum(low[j][k] ** 2 * d[k] for k in range(j))
             if d[j] <= SINGULARITY_TOLERANCE * scale:
-                link = robot.links[j]
+                link = robot.links[robot.coordinate_links[j]]
                 q = ", ".join(f"{values[s.value]:.3g}" for s in dynamics.symbols.q)
                 return [
                     Diagnostic(
                         robot.source,
                         *link.location,
-                        f"links[{j}]",
+                        f"links[{robot.coordinate_links[j]}]",
                         f"the mass matrix B(q) is singular at q = [{q}]: joint {j + 1} moves too little inertia "
                         "(forward dynamics is undefined there; check the masses and inertias from this link on)",
                         "warning",
@@ -202,4 +202,4 @@ def identification_problem(robot: Robot) -> IdentificationModel:
             "the regressor depends on runtime parameters (kinematic or gravity values given as "
             "parameters): identify needs them as numbers"
         )
-    return IdentificationModel(robot, tuple(parameter_names(robot.dof)), tuple(pi), base, dynamics)
+    return IdentificationModel(robot, tuple(parameter_names(robot)), tuple(pi), base, dynamics)

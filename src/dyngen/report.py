@@ -89,7 +89,7 @@ def robot_info(
             info["base_parameters"] = {
                 "count": unit.base.count,
                 "standard_count": len(unit.standard),
-                "definitions": unit.base.describe(parameter_names(robot.dof)),
+                "definitions": unit.base.describe(parameter_names(robot)),
                 "values": list(unit.base.values),
             }
         elif base_parameters:

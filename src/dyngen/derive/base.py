@@ -66,8 +66,8 @@ def observation_matrix(robot: Robot, y: Sequence[Sequence[Expr]]):
     n, p = robot.dof, len(y[0])
     rng = np.random.default_rng(SEED)
     values: dict[str, np.ndarray] = {}
-    for i, link in enumerate(robot.links):
-        span = np.pi if link.joint is JointType.REVOLUTE else 1.0
+    for i, joint in enumerate(robot.joints):
+        span = np.pi if joint is JointType.REVOLUTE else 1.0
         values[f"q{i}"] = rng.uniform(-span, span, SAMPLES)
         values[f"qd{i}"] = rng.uniform(-3.0, 3.0, SAMPLES)
         values[f"qdd{i}"] = rng.uniform(-3.0, 3.0, SAMPLES)

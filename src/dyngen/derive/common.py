@@ -1,4 +1,5 @@
-"""Pieces both derivation routes assemble the same way: friction, energies, forward dynamics."""
+"""Pieces both derivation routes assemble the same way: friction, energies, forward dynamics,
+and the map from the links' joints to the coordinates."""
 
 from __future__ import annotations
 
@@ -16,7 +17,8 @@ def friction_torques(robot: Robot, sym: Symbols) -> tuple[Expr, ...]:
     """
     g = sym.graph
     out = []
-    for link, qd in zip(robot.links, sym.qd, strict=True):
+    links = [robot.links[i] for i in robot.coordinate_links]
+    for link, qd in zip(links, sym.qd, strict=True):
         if link.friction is None:
             out.append(g.zero)
             continue
@@ -29,6 +31,41 @@ def friction_torques(robot: Robot, sym: Symbols) -> tuple[Expr, ...]:
         s = g.sign(qd)
         out.append(g.mul(fv, qd) + g.mul(0.5 * (fp + fn), s) + g.mul(0.5 * (fp - fn), g.mul(s, s)))
     return tuple(out)
+
+
+class Reduction:
+    """From the links' joints to the coordinates: q_link = G q + o, G constant (mimic joints).
+
+    Link i's joint follows coordinate k_i with multiplier g_i, so the reduced generalised
+    forces are τ_k = Σ_{i: k_i = k} g_i τ_i (= Gᵀ τ), the reduced mass matrix Gᵀ B G and
+    likewise C (Christoffel symbols transform as a tensor under a constant linear map, so
+    Ḃ_r − 2C_r = Gᵀ(Ḃ − 2C)G stays skew). Without mimic joints G is the identity and the
+    values pass through untouched.
+    """
+
+    def __init__(self, sym: Symbols):
+        self.graph = sym.graph
+        self.map = sym.coordinates
+        self.dof = len(sym.q)
+        self.identity = (
+            all(k == i and g == 1.0 for i, (k, g, _) in enumerate(self.map))
+            and len(self.map) == self.dof
+        )
+
+    def vector(self, v: Sequence[Expr]) -> tuple[Expr, ...]:
+        if self.identity:
+            return tuple(v)
+        terms: list[list[Expr]] = [[] for _ in range(self.dof)]
+        for (k, g, _), x in zip(self.map, v, strict=True):
+            terms[k].append(self.graph.mul(g, x))
+        return tuple(self.graph.sum(t) for t in terms)
+
+    def matrix(self, m: Sequence[Sequence[Expr]]) -> tuple[tuple[Expr, ...], ...]:
+        if self.identity:
+            return tuple(tuple(row) for row in m)
+        rows = [self.vector(row) for row in m]  # M G by rows … then Gᵀ (M G) by columns
+        columns = [self.vector([row[c] for row in rows]) for c in range(self.dof)]
+        return tuple(tuple(columns[c][r] for c in range(self.dof)) for r in range(self.dof))
 
 
 def kinetic_energy(graph: ExprGraph, b: Sequence[Sequence[Expr]], qd: Sequence[Expr]) -> Expr:
@@ -64,31 +101,38 @@ def forward_dynamics(
 def solve_spd(
     graph: ExprGraph, b: Sequence[Sequence[Expr]], rhs: Sequence[Expr]
 ) -> tuple[Expr, ...]:
-    """x = B⁻¹ rhs by the square-root-free Cholesky factorisation B = L D Lᵀ, unrolled.
+    """x = B⁻¹ rhs by the square-root-free factorisation B = Lᵀ D L (L unit lower), unrolled.
 
-    D_j = B_jj − Σ_{k<j} L_jk² D_k,  L_ij = (B_ij − Σ_{k<j} L_ik L_jk D_k) / D_j  (i > j);
-    then L y = rhs, z = D⁻¹ y, Lᵀ x = z. One division per joint; structural zeros of B
-    (and so of L) fold away.
+    Featherstone's LTDL: eliminating from the last coordinate to the first, with H = B,
+    D_k = H_kk,  L_ki = H_ki / D_k,  H_ij −= L_ki H_kj  (j ≤ i < k);
+    then Lᵀ y = rhs (from the last row up), z = D⁻¹ y, L x = z (from the first row down).
+    Coordinates are numbered parents first, so in a tree H_ki is a structural zero unless i
+    is an ancestor of k: the products fold away and no fill-in appears outside each joint's
+    ancestors (branch-induced sparsity), and a two-arm tree costs two arms. One division per
+    joint; a structurally zero pivot means B is singular.
     """
     n = len(rhs)
-    low = [[graph.zero] * n for _ in range(n)]
-    diag: list[Expr] = []
-    inv_diag: list[Expr] = []
-    for j in range(n):
-        w = [graph.mul(low[j][k], diag[k]) for k in range(j)]  # L_jk D_k
-        d = graph.sub(b[j][j], graph.sum(graph.mul(w[k], low[j][k]) for k in range(j)))
+    h = [[b[i][j] for j in range(i + 1)] for i in range(n)]  # lower triangle, H_ij for j ≤ i
+    low: list[list[Expr]] = [[graph.zero] * n for _ in range(n)]
+    inv_diag: list[Expr] = [graph.zero] * n
+    for k in reversed(range(n)):
+        d = graph.lift(h[k][k])
         if d.is_const(0.0):
-            raise SingularMassMatrix(j)
-        diag.append(d)
-        inv_diag.append(graph.div(1.0, d))
-        for i in range(j + 1, n):
-            s = graph.sub(b[i][j], graph.sum(graph.mul(low[i][k], w[k]) for k in range(j)))
-            low[i][j] = graph.mul(s, inv_diag[j])
-    y: list[Expr] = []
-    for i in range(n):
-        y.append(graph.sub(rhs[i], graph.sum(graph.mul(low[i][k], y[k]) for k in range(i))))
-    z = [graph.mul(y[i], inv_diag[i]) for i in range(n)]
-    x: list[Expr] = [graph.zero] * n
+            raise SingularMassMatrix(k)
+        inv_diag[k] = graph.div(1.0, d)
+        for i in reversed(range(k)):
+            hki = graph.lift(h[k][i])
+            if hki.is_const(0.0):
+                continue
+            a = graph.mul(hki, inv_diag[k])
+            for j in range(i + 1):
+                h[i][j] = graph.sub(h[i][j], graph.mul(a, h[k][j]))
+            low[k][i] = a
+    y: list[Expr] = [graph.zero] * n
     for i in reversed(range(n)):
-        x[i] = graph.sub(z[i], graph.sum(graph.mul(low[k][i], x[k]) for k in range(i + 1, n)))
+        y[i] = graph.sub(rhs[i], graph.sum(graph.mul(low[k][i], y[k]) for k in range(i + 1, n)))
+    z = [graph.mul(y[i], inv_diag[i]) for i in range(n)]
+    x: list[Expr] = []
+    for i in range(n):
+        x.append(graph.sub(z[i], graph.sum(graph.mul(low[i][j], x[j]) for j in range(i))))
     return tuple(x)

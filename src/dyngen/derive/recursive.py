@@ -29,7 +29,7 @@ from ..linalg import (
 from ..model import JointType, Robot
 from ..rigid_body import ZERO_INERTIA, SpatialInertia, rotated_about_z
 from . import Dynamics, Method
-from .common import forward_dynamics, friction_torques, kinetic_energy
+from .common import Reduction, forward_dynamics, friction_torques, kinetic_energy
 from .grouping import grouped_bodies
 
 
@@ -40,27 +40,32 @@ def regressor(robot: Robot, sym: Symbols):
 
 
 def derive(robot: Robot, sym: Symbols) -> Dynamics:
+    """Every function by the recursive algorithms over the tree of bodies, mapped to the
+    coordinates (:func:`~dyngen.derive.common.to_coordinates`) where mimic joints follow others."""
     graph = sym.graph
     gravity_vector = sym.vector(robot.gravity)
     ungrouped = joint_chain(robot, sym)
     bodies = grouped_bodies(ungrouped, gravity_vector)
-    motions = [joint_motion(graph, b, q) for b, q in zip(bodies, sym.q, strict=True)]
-    zeros = (0.0,) * robot.dof
+    q, qd, qdd = sym.link_q, sym.link_qd, sym.link_qdd
+    motions = [joint_motion(graph, b, qi) for b, qi in zip(bodies, q, strict=True)]
+    zeros = (0.0,) * len(bodies)
     friction = friction_torques(robot, sym)
-    rigid_tau = rnea(graph, bodies, motions, sym.qd, sym.qdd, gravity_vector)
+    reduce = Reduction(sym)
+    rigid_tau = reduce.vector(rnea(graph, bodies, motions, qd, qdd, gravity_vector))
     tau = tuple(t + f for t, f in zip(rigid_tau, friction, strict=True))
     gravity, _ = gravity_and_potential(graph, bodies, motions, gravity_vector)
+    gravity = reduce.vector(gravity)
     _, potential = gravity_and_potential(graph, ungrouped, motions, gravity_vector)
-    coriolis = rnea(graph, bodies, motions, sym.qd, zeros, ZERO3)
-    bias = rnea(graph, bodies, motions, sym.qd, zeros, gravity_vector)  # C q̇ + G in one pass
-    b = crba(graph, bodies, motions, sym.q)
+    coriolis = reduce.vector(rnea(graph, bodies, motions, qd, zeros, ZERO3))
+    bias = reduce.vector(rnea(graph, bodies, motions, qd, zeros, gravity_vector))  # C q̇ + G
+    b = reduce.matrix(crba(graph, bodies, motions, q))
     rhs = tuple(t - h - f for t, h, f in zip(sym.tau, bias, friction, strict=True))
     return Dynamics(
         robot=robot,
         symbols=sym,
         mass_matrix=b,
         coriolis_matrix=_fewer_operations(
-            christoffel_matrix(graph, bodies, motions, sym.qd, sym.q),
+            reduce.matrix(christoffel_matrix(graph, bodies, motions, qd, q)),
             coriolis_matrix(coriolis, sym.qd),
         ),
         coriolis_vector=coriolis,
@@ -131,18 +136,22 @@ def rnea(
 ) -> tuple[Expr, ...]:
     """Recursive Newton–Euler: τ(q, q̇, q̈) with base acceleration −g (Luh–Walker–Paul).
 
+    Over the tree, p = λ(i) the parent (the fixed base: ω = ω̇ = 0, a = −g):
     Outward:  ω_i = Rᵀω_p + z q̇_i,  ω̇_i = Rᵀω̇_p + (Rᵀω_p) × z q̇_i + z q̈_i   (revolute)
               a_i = Rᵀ(a_p + ω̇_p × p + ω_p × (ω_p × p)) [+ 2 ω_i × z q̇_i + z q̈_i, prismatic]
               F_i = m a_i + ω̇_i × h + ω_i × (ω_i × h),  N_i = I_O ω̇_i + ω_i × I_O ω_i + h × a_i
-    Inward:   f_i = F_i + R f_{i+1},  n_i = N_i + R n_{i+1} + p × (R f_{i+1})
+    Inward:   f_i = F_i + Σ_c R_c f_c,  n_i = N_i + Σ_c (R_c n_c + p_c × R_c f_c) over children c
               τ_i = n_i · z (revolute) or f_i · z (prismatic), plus k_r² I_m q̈_i for a motor
     """
-    omega: Vec3 = ZERO3
-    omega_dot: Vec3 = ZERO3
-    accel: Vec3 = tuple(-g for g in gravity)  # type: ignore[assignment]
+    base_accel: Vec3 = tuple(-g for g in gravity)  # type: ignore[assignment]
+    base_spin = _spin_matrix(ZERO3, ZERO3)
+    kinematics: list[tuple[Vec3, Vec3, Vec3, Mat3]] = []  # (ω_i, ω̇_i, a_i, U_i) per body
     forces: list[tuple[Vec3, Vec3]] = []
-    spin = _spin_matrix(omega, omega_dot)
     for body, (rot, pos), qdi, qddi in zip(bodies, motions, qd, qdd, strict=True):
+        if body.parent < 0:
+            omega, omega_dot, accel, spin = ZERO3, ZERO3, base_accel, base_spin
+        else:
+            omega, omega_dot, accel, spin = kinematics[body.parent]
         accel = tmatvec(rot, vadd(accel, matvec(spin, pos)))
         omega_in = tmatvec(rot, omega)
         omega_dot = tmatvec(rot, omega_dot)
@@ -158,21 +167,26 @@ def rnea(
             )
         m, h, inertia = body.inertia.mass, body.inertia.first_moment, body.inertia.inertia
         spin = _spin_matrix(omega, omega_dot)
+        kinematics.append((omega, omega_dot, accel, spin))
         force = vadd(scale(m, accel), matvec(spin, h))
         moment = vadd(
             vadd(matvec(inertia, omega_dot), cross(omega, matvec(inertia, omega))), cross(h, accel)
         )
         forces.append((force, moment))
     tau: list[Operand] = [0.0] * len(bodies)
-    f_child: Vec3 = ZERO3
-    n_child: Vec3 = ZERO3
+    from_children: list[Spatial] = [(ZERO3, ZERO3)] * len(bodies)  # Σ ᵢX_c* (n_c, f_c)
     for i in reversed(range(len(bodies))):
         force, moment = forces[i]
+        n_child, f_child = from_children[i]
         f = vadd(force, f_child)
         n = vadd(moment, n_child)
         tau[i] = n[2] if bodies[i].joint is JointType.REVOLUTE else f[2]
         tau[i] = graph.add(tau[i], graph.mul(bodies[i].rotor, qdd[i]))
-        n_child, f_child = _transport((n, f), motions[i])
+        parent = bodies[i].parent
+        if parent >= 0:
+            n_up, f_up = _transport((n, f), motions[i])
+            n_acc, f_acc = from_children[parent]
+            from_children[parent] = (vadd(n_acc, n_up), vadd(f_acc, f_up))
     return tuple(graph.lift(t) for t in tau)
 
 
@@ -181,21 +195,20 @@ def gravity_and_potential(
 ) -> tuple[tuple[Expr, ...], Expr]:
     """G(q) and U(q) from composite first moments, tip to base (reverse-mode ∂U/∂q).
 
-    With M_i and h_i the mass and first moment of bodies i…n about F_i's origin (in F_i)
+    With M_i and h_i the mass and first moment of the subtree of body i about F_i's origin (in F_i)
     and g_i = R_iᵀ g_{i−1} gravity in F_i:  G_i = −g_iᵀ (z × h_i) = g_x h_y − g_y h_x
     (revolute) or −M_i g_z (prismatic);  U = −gᵀ (R_1 h_1 + M_1 p_1) in the base frame.
     """
     n = len(bodies)
     g_frame: list[Vec3] = []
-    g_prev: Vec3 = gravity
-    for rot, _ in motions:
-        g_prev = tmatvec(rot, g_prev)
-        g_frame.append(g_prev)
+    for body, (rot, _) in zip(bodies, motions, strict=True):
+        g_frame.append(tmatvec(rot, gravity if body.parent < 0 else g_frame[body.parent]))
     out: list[Operand] = [0.0] * n
-    mass: Operand = 0.0
-    h: Vec3 = ZERO3
+    from_children: list[tuple[Operand, Vec3]] = [(0.0, ZERO3)] * n  # Σ (M_c, h_c in frame i)
+    base_h: Vec3 = ZERO3
     for i in reversed(range(n)):
         body = bodies[i]
+        mass, h = from_children[i]
         mass = mass + body.inertia.mass
         h = vadd(h, body.inertia.first_moment)
         gx, gy, gz = g_frame[i]
@@ -205,37 +218,48 @@ def gravity_and_potential(
             out[i] = -(mass * gz)
         rot, pos = motions[i]
         h = vadd(matvec(rot, h), scale(mass, pos))  # about the parent's origin, in its frame
-    potential = -dot(gravity, h)
+        if body.parent < 0:
+            base_h = vadd(base_h, h)
+        else:
+            m_acc, h_acc = from_children[body.parent]
+            from_children[body.parent] = (m_acc + mass, vadd(h_acc, h))
+    potential = -dot(gravity, base_h)
     return tuple(graph.lift(x) for x in out), graph.lift(potential)
 
 
 def crba(
     graph: ExprGraph, bodies: Sequence[Body], motions: Sequence[Transform], sym_q: Sequence[Expr]
 ) -> tuple[tuple[Expr, ...], ...]:
-    """Composite-rigid-body algorithm: B_ij = S_jᵀ ᵢXⱼᵀ I^c_i S_i for i ≥ j, + k_r² I_m on B_ii.
+    """Composite-rigid-body algorithm: B_ij = S_jᵀ ⱼXᵢ* I^c_i S_i for j an ancestor of i (or i),
+    + k_r² I_m on B_ii; B_ij = 0 when neither is an ancestor of the other.
 
-    I^c_i, the inertia of body i and everything beyond it about F_i's origin, is built tip to
+    I^c_i, the inertia of body i and its whole subtree about F_i's origin, is built tip to
     base by :meth:`~dyngen.rigid_body.SpatialInertia.moved`.
     """
     n = len(bodies)
     b: list[list[Operand]] = [[0.0] * n for _ in range(n)]
-    composite = ZERO_INERTIA
+    from_children = [ZERO_INERTIA] * n  # Σ of the children's composites, in frame i
     for i in reversed(range(n)):
         body = bodies[i]
-        composite = composite + body.inertia
+        composite = from_children[i] + body.inertia
         h, inertia, mass = composite.first_moment, composite.inertia, composite.mass
         # spatial force (moment, force) at F_i's origin produced by a unit motion of joint i
         if body.joint is JointType.REVOLUTE:
             moment, force = matvec(inertia, Z_AXIS), cross(Z_AXIS, h)
         else:
             moment, force = cross(h, Z_AXIS), scale(mass, Z_AXIS)
-        for j in range(i, -1, -1):
+        j = i
+        while True:  # up the tree: B_ij for every ancestor j of i (zero for any other j)
             b[i][j] = b[j][i] = moment[2] if bodies[j].joint is JointType.REVOLUTE else force[2]
-            if j > 0:
-                moment, force = _transport((moment, force), motions[j])
+            if bodies[j].parent < 0:
+                break
+            moment, force = _transport((moment, force), motions[j])
+            j = bodies[j].parent
         b[i][i] = graph.add(b[i][i], body.rotor)
-        if i > 0:
-            composite = _to_parent(graph, body, motions[i], sym_q[i], composite)
+        if body.parent >= 0:
+            from_children[body.parent] = from_children[body.parent] + _to_parent(
+                graph, body, motions[i], sym_q[i], composite
+            )
     return tuple(tuple(graph.lift(x) for x in row) for row in b)
 
 
@@ -304,10 +328,9 @@ def christoffel_matrix(
     C_ij = S_iᵀ F_j,  C_ji = Ṡ_iᵀ G_j + S_iᵀ H_j (i ≠ j), each force carried to frame i.
     """
     n = len(bodies)
-    omega: Vec3 = ZERO3
-    u: Vec3 = ZERO3
     twists: list[tuple[Vec3, Vec3]] = []
     for body, (rot, pos), qdi in zip(bodies, motions, qd, strict=True):
+        omega, u = (ZERO3, ZERO3) if body.parent < 0 else twists[body.parent]
         u = tmatvec(rot, vadd(u, cross(omega, pos)))
         omega = tmatvec(rot, omega)
         if body.joint is JointType.REVOLUTE:
@@ -328,33 +351,43 @@ def christoffel_matrix(
     def along_axis(j: int, force: Spatial) -> Operand:  # S_jᵀ f
         return force[0][2] if bodies[j].joint is JointType.REVOLUTE else force[1][2]
 
+    def ancestors(j: int) -> list[tuple[int, int]]:
+        """(i, child of i on the path) for every proper ancestor i of j, nearest first."""
+        out = []
+        while bodies[j].parent >= 0:
+            out.append((bodies[j].parent, j))
+            j = bodies[j].parent
+        return out
+
     c: list[list[Operand]] = [[0.0] * n for _ in range(n)]
 
     def chains(j: int, f_j: Spatial, g_j: Spatial, h_j: Spatial) -> None:
-        """C_jj, and C_ij and C_ji for every i < j: link j's seeds carried to each frame i."""
+        """C_jj, and C_ij and C_ji for every ancestor i of j: link j's seeds carried to frame i."""
         c[j][j] = along_axis(j, f_j)
-        for i in range(j - 1, -1, -1):
-            f_j = _transport(f_j, motions[i + 1])
+        path = ancestors(j)
+        for i, child in path:
+            f_j = _transport(f_j, motions[child])
             c[i][j] = along_axis(i, f_j)
-        for i in range(j - 1, -1, -1):
-            g_j = _transport(g_j, motions[i + 1])
+        for i, child in path:
+            g_j = _transport(g_j, motions[child])
             ds = axis_rate(i)
             c[j][i] = dot(g_j[0], ds[0]) + dot(g_j[1], ds[1])
-        for i in range(j - 1, -1, -1):
-            h_j = _transport(h_j, motions[i + 1])
+        for i, child in path:
+            h_j = _transport(h_j, motions[child])
             c[j][i] = c[j][i] + along_axis(i, h_j)
 
-    composite = ZERO_INERTIA
-    rate = ZERO_INERTIA
-    momentum: Spatial = (ZERO3, ZERO3)
+    # Σ over the children of their composites I^C, ½İ^C and ½ℓ^C, in frame j
+    composites = [ZERO_INERTIA] * n
+    rates = [ZERO_INERTIA] * n
+    momenta: list[Vec3] = [ZERO3] * n  # angular part; the linear part is ½ ḣ^C, rate's own
     for j in reversed(range(n)):
         body = bodies[j]
         w, v = twists[j]
-        composite = composite + body.inertia
+        composite = composites[j] + body.inertia
         half = _halved(body.inertia)  # ½ İ and ½ ℓ: the ½ folds into the body's numbers
-        rate = rate + _inertia_rate(half, w, v)
+        rate = rates[j] + _inertia_rate(half, w, v)
         own = _apply(half, (w, v))
-        momentum = (vadd(momentum[0], own[0]), rate.first_moment)  # ½ ḣ^C = ½ P^C
+        momentum = (vadd(momenta[j], own[0]), rate.first_moment)  # ½ ḣ^C = ½ P^C
         s = axis(j)
         rate_s = _apply(rate, s)
         cross_l = _axis_cross_force(body.joint, momentum)
@@ -367,8 +400,9 @@ def christoffel_matrix(
         # carried down at once, so that a link's 18 seed values never wait for the others
         # (Panda C, gcc 12: 2233 -> 2174 instructions per call)
         chains(j, f_j, _apply(composite, s), h_j)
-        if j > 0:
-            momentum = _transport(momentum, motions[j])
-            composite = _to_parent(graph, body, motions[j], sym_q[j], composite)
-            rate = _to_parent(graph, body, motions[j], sym_q[j], rate)
+        p = body.parent
+        if p >= 0:
+            momenta[p] = vadd(momenta[p], _transport(momentum, motions[j])[0])
+            composites[p] = composites[p] + _to_parent(graph, body, motions[j], sym_q[j], composite)
+            rates[p] = rates[p] + _to_parent(graph, body, motions[j], sym_q[j], rate)
     return tuple(tuple(graph.lift(x) for x in row) for row in c)

@@ -4,7 +4,9 @@ Standard parameters, per link i in link frame i about its origin (the robot file
     [m, m c_x, m c_y, m c_z, I_xx, I_xy, I_xz, I_yy, I_yz, I_zz]   with I_O = I_C + m(‖c‖² 1 − c cᵀ)
 then per joint i:
     [I_a = k_r² I_m, F_v, F_c⁺, F_c⁻]
-so P = 14 N, links first (link 1's ten, link 2's ten, …), then the joints' four each.
+so P = 10 L + 4 N for L links and N degrees of freedom (L > N when mimic joints follow
+others), links first (link 1's ten, link 2's ten, …), then the coordinates' four each:
+:class:`ParameterLayout`.
 
 Y is obtained by writing the recursive Newton–Euler with every standard parameter as a
 symbol and differentiating: Y_:k = ∂τ/∂π_k (exact, since τ is linear in π).
@@ -12,29 +14,63 @@ symbol and differentiating: Y_:k = ∂τ/∂π_k (exact, since τ is linear in �
 
 from __future__ import annotations
 
+from dataclasses import dataclass, replace
+
 from ..expr import Expr, derivative
 from ..kinematics import Symbols, joint_chain, joint_motion
 from ..model import Robot, default_value
 from ..rigid_body import SpatialInertia
-from .common import friction_torques
+from .common import Reduction, friction_torques
 from .recursive import rnea
 
 LINK_PARAMETERS = ("m", "mc_x", "mc_y", "mc_z", "I_xx", "I_xy", "I_xz", "I_yy", "I_yz", "I_zz")
 JOINT_PARAMETERS = ("I_a", "F_v", "F_c+", "F_c-")
 
 
-def parameter_names(dof: int) -> list[str]:
-    """Names of the standard parameters in order, numbered from 1 as links are (m1, mc_x1, …)."""
-    links = [f"{name}{i + 1}" for i in range(dof) for name in LINK_PARAMETERS]
-    joints = [f"{name}{i + 1}" for i in range(dof) for name in JOINT_PARAMETERS]
-    return links + joints
+@dataclass(frozen=True)
+class ParameterLayout:
+    """Where each standard parameter sits in π: ten per link, then four per coordinate."""
+
+    links: int
+    dof: int
+
+    @classmethod
+    def of(cls, robot: Robot) -> ParameterLayout:
+        return cls(len(robot.links), robot.dof)
+
+    @property
+    def count(self) -> int:
+        return len(LINK_PARAMETERS) * self.links + len(JOINT_PARAMETERS) * self.dof
+
+    def link(self, i: int) -> slice:
+        """The ten inertial parameters of link i."""
+        return slice(len(LINK_PARAMETERS) * i, len(LINK_PARAMETERS) * (i + 1))
+
+    def joint(self, k: int) -> slice:
+        """I_a, F_v, F_c⁺, F_c⁻ of coordinate k."""
+        start = len(LINK_PARAMETERS) * self.links + len(JOINT_PARAMETERS) * k
+        return slice(start, start + len(JOINT_PARAMETERS))
+
+    def names(self) -> list[str]:
+        """Names in order, numbered from 1 as links and joints are (m1, mc_x1, …, I_a1, …)."""
+        links = [f"{name}{i + 1}" for i in range(self.links) for name in LINK_PARAMETERS]
+        joints = [f"{name}{k + 1}" for k in range(self.dof) for name in JOINT_PARAMETERS]
+        return links + joints
+
+
+def parameter_names(robot_or_dof: Robot | int) -> list[str]:
+    """Names of the standard parameters in order (see :class:`ParameterLayout`)."""
+    if isinstance(robot_or_dof, int):
+        return ParameterLayout(robot_or_dof, robot_or_dof).names()
+    return ParameterLayout.of(robot_or_dof).names()
 
 
 def standard_parameters(robot: Robot) -> list[float]:
     """The robot file's π (runtime parameters at their defaults)."""
     links: list[float] = []
     joints: list[float] = []
-    for link in robot.links:
+    coordinate = set(robot.coordinate_links)
+    for i, link in enumerate(robot.links):
         m = default_value(link.mass)
         c = [default_value(x) for x in link.com]
         i_c = [[default_value(x) for x in row] for row in link.inertia]
@@ -68,37 +104,45 @@ def standard_parameters(robot: Robot) -> list[float]:
                 default_value(f.coulomb_negative),
             ]
         )
-        joints += [rotor, *friction]
+        if i in coordinate:
+            joints += [rotor, *friction]
     return links + joints
 
 
 def regressor(robot: Robot, sym: Symbols) -> tuple[tuple[Expr, ...], ...]:
     """Y(q, q̇, q̈), N × P, with τ = Y π for the standard parameters π."""
     graph = sym.graph
-    n = robot.dof
-    pi = [graph.symbol(f"std{k}") for k in range(14 * n)]
+    layout = ParameterLayout.of(robot)
+    pi = [graph.symbol(f"std{k}") for k in range(layout.count)]
     inertias = []
-    for i in range(n):
-        m, hx, hy, hz, ixx, ixy, ixz, iyy, iyz, izz = pi[10 * i : 10 * i + 10]
+    for i in range(layout.links):
+        m, hx, hy, hz, ixx, ixy, ixz, iyy, iyz, izz = pi[layout.link(i)]
         inertias.append(
             SpatialInertia(m, (hx, hy, hz), ((ixx, ixy, ixz), (ixy, iyy, iyz), (ixz, iyz, izz)))
         )
-    bodies = joint_chain(robot, sym, inertias)
+    rotors: list[Expr | float] = [0.0] * layout.links
+    for k, i in enumerate(robot.coordinate_links):
+        rotors[i] = pi[layout.joint(k)][0]
     bodies = [
-        type(b)(b.joint, b.placement, b.to_link_frame, b.inertia, pi[10 * n + 4 * i])
-        for i, b in enumerate(bodies)
+        replace(b, rotor=r) for b, r in zip(joint_chain(robot, sym, inertias), rotors, strict=True)
     ]
-    motions = [joint_motion(graph, b, q) for b, q in zip(bodies, sym.q, strict=True)]
-    tau = rnea(graph, bodies, motions, sym.qd, sym.qdd, sym.vector(robot.gravity))
+    motions = [joint_motion(graph, b, q) for b, q in zip(bodies, sym.link_q, strict=True)]
+    rigid = rnea(graph, bodies, motions, sym.link_qd, sym.link_qdd, sym.vector(robot.gravity))
     # friction written in the standard parameters: F_v q̇ + F_c⁺ (s + s²)/2 + F_c⁻ (s − s²)/2
-    tau = list(tau)
-    for i, qd in enumerate(sym.qd):
-        fv, fp, fn = pi[10 * n + 4 * i + 1 : 10 * n + 4 * i + 4]
+    tau = list(Reduction(sym).vector(rigid))
+    for k, qd in enumerate(sym.qd):
+        _, fv, fp, fn = pi[layout.joint(k)]
         s = graph.sign(qd)
         s2 = graph.mul(s, s)
-        tau[i] = tau[i] + fv * qd + fp * graph.mul(0.5, s + s2) + fn * graph.mul(0.5, s - s2)
+        tau[k] = tau[k] + fv * qd + fp * graph.mul(0.5, s + s2) + fn * graph.mul(0.5, s - s2)
     columns = [derivative(tau, {pi[k]: 1.0}) for k in range(len(pi))]
-    return tuple(tuple(columns[k][i] for k in range(len(pi))) for i in range(n))
+    return tuple(tuple(columns[k][i] for k in range(len(pi))) for i in range(len(tau)))
 
 
-__all__ = ["friction_torques", "parameter_names", "regressor", "standard_parameters"]
+__all__ = [
+    "ParameterLayout",
+    "friction_torques",
+    "parameter_names",
+    "regressor",
+    "standard_parameters",
+]

@@ -124,9 +124,9 @@ def render(target: Target, unit: CodeUnit) -> dict[str, str]:
         "trig": unit.trig,
         "angle_array": _angle_array,
         "standard": unit.standard,
-        "standard_names": parameter_names(unit.robot.dof),
+        "standard_names": parameter_names(unit.robot),
         "base": unit.base,
-        "base_lines": unit.base.describe(parameter_names(unit.robot.dof)) if unit.base else [],
+        "base_lines": unit.base.describe(parameter_names(unit.robot)) if unit.base else [],
         "dof": unit.robot.dof,
         "files": _file_map(unit.prefix),
         "source_name": unit.robot.source.replace("\\", "/").rsplit("/", 1)[-1],
@@ -145,6 +145,9 @@ def render(target: Target, unit: CodeUnit) -> dict[str, str]:
 _CONVENTIONS = {
     "standard": "standard DH (Sciavicco-Siciliano, Spong): A_i = Rz(theta_i + q_i) Tz(d_i) Tx(a_i) Rx(alpha_i)",
     "modified": "modified DH (Craig): A_i = Rx(alpha_{i-1}) Tx(a_{i-1}) Rz(theta_i + q_i) Tz(d_i)",
+    "frames": "URDF joint frames: link frame i = parent link frame * T(xyz_i) Rz(yaw_i) Ry(pitch_i) "
+    "Rx(roll_i) * M(axis_i, q_i), M a rotation about (revolute) or translation along (prismatic) "
+    "the unit axis",
 }
 
 
