@@ -71,11 +71,13 @@ class Geometry:
     coms: np.ndarray  # (n, 3)
     masses: np.ndarray  # (n,)
     gravity: np.ndarray  # (3,), m/s²
-    chain: np.ndarray  # (k, 3)
+    chain: np.ndarray  # (k, 3); a row of NaN separates the branches of a tree
     frame_vertex: tuple[int, ...]  # n + 1 indices into chain
+    coordinates: int = 0  # degrees of freedom (n counts links, mimic joints included)
 
     @property
     def dof(self) -> int:
+        """Number of links drawn (the degrees of freedom, plus any mimic joints)."""
         return len(self.joints)
 
     @property
@@ -97,13 +99,17 @@ def _check_q(robot: Robot, q: Sequence[float] | np.ndarray) -> np.ndarray:
 
 
 def chain_geometry(robot: Robot, q: Sequence[float] | np.ndarray) -> Geometry:
-    """Evaluate dyngen's symbolic link frames, joint axes and centres of mass at ``q``."""
+    """Evaluate dyngen's symbolic link frames, joint axes and centres of mass at ``q``.
+
+    ``q`` has one entry per degree of freedom; the arrays have one per link (a mimic joint's
+    link at its mimicked position). A tree is drawn as one polyline per branch.
+    """
     q = _check_q(robot, q)
-    n = robot.dof
+    n = len(robot.links)
     graph = ExprGraph()
     sym = Symbols.create(graph, robot)
     links = link_frames(robot, sym)
-    joints = joint_frames(graph, joint_chain(robot, sym), sym.q)
+    joints = joint_frames(graph, joint_chain(robot, sym), sym.link_q)
     coms = [
         vadd(matvec(rot, sym.vector(link.com)), pos)
         for (rot, pos), link in zip(links, robot.links, strict=True)
@@ -114,6 +120,7 @@ def chain_geometry(robot: Robot, q: Sequence[float] | np.ndarray) -> Geometry:
 
     exprs = [x for rot, pos in links + joints for x in flat(rot, pos)]
     exprs += [x for c in coms for x in c]
+    exprs += list(sym.link_q)
     values = {f"q{i}": float(v) for i, v in enumerate(q)}
     values.update({f"param{p.index}": p.default for p in robot.parameters})
     out = np.array(evaluate([graph.lift(x) for x in exprs], values)).reshape(-1)
@@ -124,15 +131,21 @@ def chain_geometry(robot: Robot, q: Sequence[float] | np.ndarray) -> Geometry:
     frames, joint = homogeneous[:n], homogeneous[n:]
 
     base = np.eye(4)
-    previous = np.vstack([base[None], frames[:-1]])  # T_0,i−1 for every i
+    parents = robot.parents
     chain = [base[:3, 3]]
     frame_vertex = [0]
     for i, link in enumerate(robot.links):
+        parent = base if parents[i] < 0 else frames[parents[i]]
+        start = chain[frame_vertex[parents[i] + 1]]
+        if np.linalg.norm(start - chain[-1]) > _SAME_POINT:  # a new branch: break the line
+            chain += [np.full(3, np.nan), start]
         if robot.convention is Convention.STANDARD:  # knee = o_i − a_i x_i
-            knee = frames[i, :3, 3] - default_value(link.a) * frames[i, :3, 0]
-        else:  # knee = o_{i−1} + a_{i−1} x_{i−1}
-            knee = previous[i, :3, 3] + default_value(link.a) * previous[i, :3, 0]
-        for point in (knee, frames[i, :3, 3]):
+            points = [frames[i, :3, 3] - default_value(link.a) * frames[i, :3, 0]]
+        elif robot.convention is Convention.MODIFIED:  # knee = o_{i−1} + a_{i−1} x_{i−1}
+            points = [parent[:3, 3] + default_value(link.a) * parent[:3, 0]]
+        else:  # joint frames: straight from the parent's origin
+            points = []
+        for point in (*points, frames[i, :3, 3]):
             if np.linalg.norm(point - chain[-1]) > _SAME_POINT:
                 chain.append(point)
         frame_vertex.append(len(chain) - 1)
@@ -141,16 +154,17 @@ def chain_geometry(robot: Robot, q: Sequence[float] | np.ndarray) -> Geometry:
         name=robot.name,
         convention=robot.convention,
         joints=tuple(link.joint for link in robot.links),
-        q=_frozen(q),
+        q=_frozen(out[27 * n :]),
         base=_frozen(base),
         frames=_frozen(frames),
         axis_origins=_frozen(joint[:, :3, 3]),
         axis_directions=_frozen(joint[:, :3, 2]),
-        coms=_frozen(out[24 * n :].reshape(n, 3)),
+        coms=_frozen(out[24 * n : 27 * n].reshape(n, 3)),
         masses=_frozen([default_value(link.mass) for link in robot.links]),
         gravity=_frozen([default_value(g) for g in robot.gravity]),
         chain=_frozen(np.array(chain)),
         frame_vertex=tuple(frame_vertex),
+        coordinates=robot.dof,
     )
 
 
@@ -198,8 +212,13 @@ def _format_q(geometry: Geometry) -> str:
 
 def default_title(geometry: Geometry) -> str:
     joints = "".join("R" if j is JointType.REVOLUTE else "P" for j in geometry.joints)
+    form = (
+        "joint frames"
+        if geometry.convention is Convention.FRAMES
+        else f"{geometry.convention.value} DH"
+    )
     return (
-        f"{geometry.name}: {geometry.dof} DOF ({joints}), {geometry.convention.value} DH\n"
+        f"{geometry.name}: {geometry.coordinates or geometry.dof} DOF ({joints}), {form}\n"
         f"{_format_q(geometry)}   (rad, m)"
     )
 
@@ -228,7 +247,7 @@ def draw(geometry: Geometry, title: str | None = None):
     g = geometry
     n = g.dof
     points = np.vstack([g.chain, g.coms, g.axis_origins])
-    low, high = points.min(axis=0), points.max(axis=0)
+    low, high = np.nanmin(points, axis=0), np.nanmax(points, axis=0)
     size = max(float(np.max(high - low)), 0.2)  # the scale of every marker
     arrow = 0.09 * size
     axis_half = 0.2 * size
@@ -348,7 +367,7 @@ def draw(geometry: Geometry, title: str | None = None):
         drawn.append(_axis_segment(g, i, axis_half))
         drawn.append(g.frames[i, :3, 3] + arrow * g.frames[i, :3, :3].T)
     drawn_points = np.vstack(drawn)
-    low, high = drawn_points.min(axis=0), drawn_points.max(axis=0)
+    low, high = np.nanmin(drawn_points, axis=0), np.nanmax(drawn_points, axis=0)
     centre, half = (low + high) / 2, 0.55 * float(np.max(high - low))
 
     # gravity: an arrow in a top corner of the box
