@@ -332,3 +332,41 @@ def test_rendering_is_deterministic(parametric):
         timeout=120,
     )
     assert result.stdout == ours
+
+
+def test_planar_2r_as_joint_frames_equals_the_textbook_too():
+    """The same arm written as URDF-style joint frames (link frame i at joint i, so each
+    centre of mass moves out by a_i) has the textbook's closed form, and the document shows
+    the frames table."""
+    from dataclasses import replace
+
+    from dyngen.closed_form import render_markdown
+    from dyngen.model import Convention, JointFrame
+
+    robot = load_robot(ROBOTS / "planar2r.yaml").robot
+    identity = ((1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0))
+    links, reach = [], 0.0
+    for link in robot.links:
+        a = float(link.a)
+        com = (float(link.com[0]) + a, float(link.com[1]), float(link.com[2]))
+        frame = JointFrame((reach, 0.0, 0.0), identity, (0.0, 0.0, 1.0))
+        links.append(replace(link, a=0.0, com=com, frame=frame))
+        reach = a
+    twin = replace(robot, convention=Convention.FRAMES, links=tuple(links))
+    closed = closed_form(twin)
+    data = yaml.safe_load((ROBOTS / "planar2r.yaml").read_text())
+    (k1, k2) = data["links"]
+    a1 = exact(k1["a"])
+    m1, m2 = exact(k1["mass"]), exact(k2["mass"])
+    l1, l2 = a1 + exact(k1["com"][0]), exact(k2["a"]) + exact(k2["com"][0])
+    i1, i2 = exact(k1["inertia"]["izz"]), exact(k2["inertia"]["izz"])
+    g = -exact(data["gravity"][1])
+    big_b, big_c, big_g = textbook_2r(closed.q, closed.qd, a1, m1, m2, l1, l2, i1, i2, g)
+    for i in range(2):
+        assert_equal(closed.gravity[i], big_g[i], f"G{i + 1}")
+        for j in range(2):
+            assert_equal(closed.mass_matrix[i][j], big_b[i][j], f"B{i + 1}{j + 1}")
+            assert_equal(closed.coriolis_matrix[i][j], big_c[i][j], f"C{i + 1}{j + 1}")
+    text = render_markdown(twin, closed)
+    assert "URDF joint frames" in text and "| $i$ | parent | joint |" in text
+    assert "Denavit" not in text

@@ -662,8 +662,37 @@ class _Printer:
         kinetic_lines = self._kinetic()
 
         standard = robot.convention is Convention.STANDARD
+        frame_rows = []
+        if robot.convention is Convention.FRAMES:
+            for i, (link, (k, multiplier, offset)) in enumerate(
+                zip(robot.links, robot.coordinates, strict=True)
+            ):
+                assert link.frame is not None
+                variable = self.latex(c.q[k])
+                if multiplier != 1.0 or offset != 0.0:
+                    variable = f"{self.number(multiplier)} {variable}" + (
+                        f" + {self.number(offset)}" if offset else ""
+                    )
+                parent = robot.parents[i]
+                frame_rows.append(
+                    {
+                        "index": str(i + 1),
+                        "parent": str(parent + 1) if parent >= 0 else "0",
+                        "joint": "R" if link.joint is JointType.REVOLUTE else "P",
+                        "variable": variable,
+                        "xyz": r"\left("
+                        + ", ".join(self.number(x) for x in link.frame.translation)
+                        + r"\right)",
+                        "rpy": r"\left("
+                        + ", ".join(self.number(x) for x in link.frame.rpy)
+                        + r"\right)",
+                        "axis": r"\left("
+                        + ", ".join(self.number(x) for x in link.frame.axis)
+                        + r"\right)",
+                    }
+                )
         dh_rows = []
-        for i, link in enumerate(robot.links):
+        for i, link in enumerate(robot.links if robot.convention.is_dh else ()):
             variable = self.latex(c.q[i])
             revolute = link.joint is JointType.REVOLUTE
             dh_rows.append(
@@ -728,6 +757,7 @@ class _Printer:
                 "R" if lk.joint is JointType.REVOLUTE else "P" for lk in robot.links
             ),
             "standard": standard,
+            "frame_rows": frame_rows,
             "gravity": self.matrix([[self.number(x)] for x in robot.gravity]),
             "dh_rows": dh_rows,
             "link_rows": link_rows,
