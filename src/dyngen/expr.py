@@ -320,6 +320,32 @@ def derivative(outputs: Sequence[Expr], tangent: Mapping[Expr, Operand]) -> list
     return [d[o.index] for o in outputs]
 
 
+def substitute(outputs: Sequence[Expr], mapping: Mapping[Expr, Operand]) -> list[Expr]:
+    """The outputs with each symbol in ``mapping`` replaced by its value, rebuilt with folding."""
+    if not outputs:
+        return []
+    g = outputs[0].graph
+    new: dict[int, Expr] = {}
+    build = {
+        NEG: lambda a: g.neg(a),
+        ADD: g.add,
+        SUB: g.sub,
+        MUL: g.mul,
+        DIV: g.div,
+        SIGN: g.sign,
+        SIN: g.sin,
+        COS: g.cos,
+    }
+    for node in ancestors(outputs):
+        if node.op == SYM and node in mapping:
+            new[node.index] = g.lift(mapping[node])
+        elif node.op in (CONST, SYM):
+            new[node.index] = node
+        else:
+            new[node.index] = build[node.op](*(new[a.index] for a in node.args))
+    return [new[o.index] for o in outputs]
+
+
 _EVAL: dict[str, Callable[..., float]] = {
     ADD: lambda a, b: a + b,
     SUB: lambda a, b: a - b,

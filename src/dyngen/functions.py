@@ -5,7 +5,7 @@ One table serves every target, so the C header, the NumPy module and the docs ag
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 from .derive import Dynamics, Method
@@ -15,6 +15,7 @@ from .optimise import Program, schedule
 
 MATRIX, VECTOR, SCALAR = "matrix", "vector", "scalar"
 REGRESSOR, BASE_REGRESSOR = "regressor", "base_regressor"  # N × P and N × r matrices
+POSE, JACOBIAN, SPATIAL = "pose", "jacobian", "spatial"  # 4 × 4, 6 × N and 6 (frames)
 
 
 @dataclass(frozen=True)
@@ -23,8 +24,15 @@ class Function:
     summary: str
     inputs: tuple[str, ...]  # joint-space input arrays; "params" is appended for parametric robots
     output: str  # output array (matrix/vector) or the returned quantity (scalar)
-    kind: str  # MATRIX (N×N, row-major), VECTOR (N), SCALAR (returned), REGRESSOR, BASE_REGRESSOR
-    quantity: str  # attribute of Dynamics
+    kind: str  # MATRIX (N×N, row-major), VECTOR (N), SCALAR (returned), REGRESSOR, BASE_REGRESSOR,
+    # POSE (4×4 row-major), JACOBIAN (6×N row-major), SPATIAL (6)
+    quantity: str | Callable[[Dynamics], object]  # attribute of Dynamics, or computes the value
+    second_output: str | None = None  # a second output array of the same kind (value: a pair)
+    frame: str | None = None  # the frame a kinematics function is about
+
+    @property
+    def outputs(self) -> tuple[str, ...]:
+        return (self.output,) if self.second_output is None else (self.output, self.second_output)
 
 
 FUNCTIONS: tuple[Function, ...] = (
@@ -125,6 +133,122 @@ FUNCTIONS: tuple[Function, ...] = (
     ),
 )
 
+
+def _derivatives(name: str) -> Callable[[Dynamics], object]:
+    def compute(dynamics: Dynamics):
+        from .derive import derivatives
+
+        if dynamics.method is not Method.RECURSIVE:  # one route is enough: same values
+            return None
+        return _cached(dynamics, name, lambda: getattr(derivatives, name)(dynamics))
+
+    return compute
+
+
+def _cached(dynamics: Dynamics, key: str, compute: Callable[[], object]) -> object:
+    """Per-derivation memo (the four functions of a frame share one kinematics pass)."""
+    if key not in dynamics.memo:
+        dynamics.memo[key] = compute()
+    return dynamics.memo[key]
+
+
+DERIVATIVE_FUNCTIONS: tuple[Function, ...] = (
+    Function(
+        "inverse_dynamics_derivatives",
+        "Partial derivatives of tau(q, qd, qdd): dtau_dq[i*N + j] = d tau_i / d q_j and "
+        "dtau_dqd[i*N + j] = d tau_i / d qd_j (d tau / d qdd is B); the Coulomb friction's "
+        "derivative is taken as 0",
+        ("q", "qd", "qdd"),
+        "dtau_dq",
+        MATRIX,
+        _derivatives("inverse_dynamics_derivatives"),
+        second_output="dtau_dqd",
+    ),
+    Function(
+        "forward_dynamics_derivatives",
+        "Partial derivatives of qdd(q, qd, tau): dqdd_dq = -B^-1 dtau/dq and "
+        "dqdd_dqd = -B^-1 dtau/dqd at qdd = forward_dynamics(q, qd, tau), through the "
+        "L^T D L factorisation (d qdd / d tau is mass_matrix_inverse)",
+        ("q", "qd", "tau"),
+        "dqdd_dq",
+        MATRIX,
+        _derivatives("forward_dynamics_derivatives"),
+        second_output="dqdd_dqd",
+    ),
+    Function(
+        "mass_matrix_inverse",
+        "Inverse mass matrix B(q)^-1 (= d qdd / d tau), the full symmetric matrix, from the "
+        "L^T D L factorisation of B",
+        ("q",),
+        "Binv",
+        MATRIX,
+        _derivatives("mass_matrix_inverse"),
+    ),
+)
+
+
+def frame_functions(frame: str, symbol: str) -> tuple[Function, ...]:
+    """The kinematics functions of one named frame; ``symbol`` is the frame's C-safe name."""
+
+    def part(attribute: str) -> Callable[[Dynamics], object]:
+        def compute(dynamics: Dynamics):
+            from .derive.frames import frame_kinematics
+
+            if dynamics.method is not Method.RECURSIVE:
+                return None
+            kinematics = _cached(
+                dynamics,
+                f"frame:{frame}",
+                lambda: frame_kinematics(dynamics.robot, dynamics.symbols, [frame])[0],
+            )
+            return getattr(kinematics, attribute)
+
+        return compute
+
+    return (
+        Function(
+            f"pose_{symbol}",
+            f"Pose of frame '{frame}' in the base frame: the 4 x 4 homogeneous transform "
+            "T[r*4 + c], x_base = R x_frame + p",
+            ("q",),
+            "T",
+            POSE,
+            part("pose"),
+            frame=frame,
+        ),
+        Function(
+            f"jacobian_{symbol}",
+            f"Geometric Jacobian of frame '{frame}', 6 x N row-major, rows [v; w]: the linear "
+            "velocity of the frame's origin and the angular velocity, in base-frame axes",
+            ("q",),
+            "J",
+            JACOBIAN,
+            part("jacobian"),
+            frame=frame,
+        ),
+        Function(
+            f"jacobian_local_{symbol}",
+            f"Geometric Jacobian of frame '{frame}' in the frame's own axes, 6 x N row-major, "
+            "rows [v; w] (R^T times jacobian)",
+            ("q",),
+            "J",
+            JACOBIAN,
+            part("jacobian_local"),
+            frame=frame,
+        ),
+        Function(
+            f"jacobian_dot_qd_{symbol}",
+            f"Jdot qd of frame '{frame}' in base-frame axes, [a; alpha]: the classical "
+            "acceleration of the frame's origin and the angular acceleration at qdd = 0",
+            ("q", "qd"),
+            "a",
+            SPATIAL,
+            part("jacobian_dot_qd"),
+            frame=frame,
+        ),
+    )
+
+
 INPUTS = {
     "q": "joint positions (rad for revolute joints, m for prismatic ones)",
     "qd": "joint velocities (rad/s or m/s)",
@@ -156,6 +280,8 @@ def quantity(spec: Function, dynamics: Dynamics, base: BaseParameters | None):
         if dynamics.regressor is None or base is None:
             return None
         return tuple(tuple(row[k] for k in base.independent) for row in dynamics.regressor)
+    if callable(spec.quantity):
+        return spec.quantity(dynamics)
     return getattr(dynamics, spec.quantity)
 
 
@@ -163,7 +289,9 @@ def program_for(spec: Function, dynamics: Dynamics, value) -> tuple[tuple[str, .
     sym = dynamics.symbols
     symbols = {"q": sym.q, "qd": sym.qd, "qdd": sym.qdd, "tau": sym.tau, "params": sym.params}
     inputs = spec.inputs + (("params",) if sym.params else ())
-    program = schedule({spec.output: _flatten(value)}, {name: symbols[name] for name in inputs})
+    values = value if spec.second_output is not None else (value,)
+    outputs = {name: _flatten(v) for name, v in zip(spec.outputs, values, strict=True)}
+    program = schedule(outputs, {name: symbols[name] for name in inputs})
     return inputs, program
 
 
@@ -172,6 +300,7 @@ def generate_functions(
     base: BaseParameters | None = None,
     fallback: Dynamics | None = None,
     progress: Callable[[str], object] | None = None,
+    specs: Sequence[Function] = FUNCTIONS,
 ) -> list[GeneratedFunction]:
     """For each function, the program with the fewest operations among the derivations given.
 
@@ -181,7 +310,7 @@ def generate_functions(
     route writes), or is left out (the base regressor without base parameters).
     """
     result = []
-    for spec in FUNCTIONS:
+    for spec in specs:
         if progress is not None:
             progress(spec.name)
         candidates = []

@@ -15,7 +15,7 @@ assembled from these by :mod:`.common`, the same way for both routes.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from enum import Enum
 
 from ..expr import Expr, ExprGraph
@@ -49,6 +49,8 @@ class Dynamics:
     potential_energy: Expr  # U = −Σ m_i gᵀ p_ci
     method: Method
     regressor: Matrix | None = None  # Y(q, q̇, q̈) with τ = Y π (recursive route only)
+    # quantities derived from these on demand (frames, derivatives), computed once
+    memo: dict[str, object] = field(default_factory=dict, compare=False, repr=False)
 
     @property
     def graph(self) -> ExprGraph:

@@ -101,17 +101,24 @@ def forward_dynamics(
 def solve_spd(
     graph: ExprGraph, b: Sequence[Sequence[Expr]], rhs: Sequence[Expr]
 ) -> tuple[Expr, ...]:
-    """x = B⁻¹ rhs by the square-root-free factorisation B = Lᵀ D L (L unit lower), unrolled.
+    """x = B⁻¹ rhs by the square-root-free factorisation B = Lᵀ D L (see :func:`factorise`)."""
+    return solve_factorised(graph, factorise(graph, b), rhs)
+
+
+Factors = tuple[list[list[Expr]], list[Expr]]  # (L below the diagonal, 1/D)
+
+
+def factorise(graph: ExprGraph, b: Sequence[Sequence[Expr]]) -> Factors:
+    """B = Lᵀ D L (L unit lower triangular), unrolled; returns L and the pivots' reciprocals.
 
     Featherstone's LTDL: eliminating from the last coordinate to the first, with H = B,
-    D_k = H_kk,  L_ki = H_ki / D_k,  H_ij −= L_ki H_kj  (j ≤ i < k);
-    then Lᵀ y = rhs (from the last row up), z = D⁻¹ y, L x = z (from the first row down).
+    D_k = H_kk,  L_ki = H_ki / D_k,  H_ij −= L_ki H_kj  (j ≤ i < k).
     Coordinates are numbered parents first, so in a tree H_ki is a structural zero unless i
     is an ancestor of k: the products fold away and no fill-in appears outside each joint's
     ancestors (branch-induced sparsity), and a two-arm tree costs two arms. One division per
-    joint; a structurally zero pivot means B is singular.
+    joint; a structurally zero pivot means B is singular (:class:`SingularMassMatrix`).
     """
-    n = len(rhs)
+    n = len(b)
     h = [[b[i][j] for j in range(i + 1)] for i in range(n)]  # lower triangle, H_ij for j ≤ i
     low: list[list[Expr]] = [[graph.zero] * n for _ in range(n)]
     inv_diag: list[Expr] = [graph.zero] * n
@@ -128,6 +135,14 @@ def solve_spd(
             for j in range(i + 1):
                 h[i][j] = graph.sub(h[i][j], graph.mul(a, h[k][j]))
             low[k][i] = a
+    return low, inv_diag
+
+
+def solve_factorised(graph: ExprGraph, factors: Factors, rhs: Sequence[Expr]) -> tuple[Expr, ...]:
+    """x with Lᵀ D L x = rhs: Lᵀ y = rhs from the last row up, z = D⁻¹ y, L x = z from the
+    first row down (structural zeros of L and of rhs fold away)."""
+    low, inv_diag = factors
+    n = len(rhs)
     y: list[Expr] = [graph.zero] * n
     for i in reversed(range(n)):
         y[i] = graph.sub(rhs[i], graph.sum(graph.mul(low[k][i], y[k]) for k in range(i + 1, n)))

@@ -1,0 +1,74 @@
+"""Derivatives of the dynamics, for trajectory optimisation, MPC and DDP.
+
+Inverse dynamics τ(q, q̇, q̈) is differentiated in forward mode on the expression graph, one
+tangent per coordinate (∂τ/∂q̈ = B is generated already). Forward dynamics q̈ = FD(q, q̇, τ)
+satisfies τ = ID(q, q̇, FD(q, q̇, τ)), so (Carpentier & Mansard 2018)
+
+    ∂q̈/∂q = −B⁻¹ ∂ID/∂q |_{q̈ = FD},   ∂q̈/∂q̇ = −B⁻¹ ∂ID/∂q̇ |_{q̈ = FD},   ∂q̈/∂τ = B⁻¹,
+
+the partials of ID taken with q̈ held fixed and then evaluated at q̈ = FD(q, q̇, τ), and B⁻¹
+applied through the same unrolled Lᵀ D L factorisation as the forward dynamics, never a
+symbolic inverse. Friction is included: F_v differentiates as usual; the Coulomb term's
+derivative is 0 (sign(q̇) is piecewise constant; at q̇ = 0 it is defined as 0).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+from ..expr import Expr, derivative, substitute
+from . import Dynamics
+from .common import SingularMassMatrix, factorise, solve_factorised
+
+Matrix = tuple[tuple[Expr, ...], ...]
+
+
+def _jacobian(outputs: Sequence[Expr], wrt: Sequence[Expr]) -> Matrix:
+    """∂outputs/∂wrt as an N × len(wrt) matrix, one forward-mode pass per column."""
+    columns = [derivative(outputs, {w: 1.0}) for w in wrt]
+    return tuple(tuple(columns[c][r] for c in range(len(wrt))) for r in range(len(outputs)))
+
+
+def inverse_dynamics_derivatives(dynamics: Dynamics) -> tuple[Matrix, Matrix]:
+    """(∂τ/∂q, ∂τ/∂q̇), each N × N, row i the derivatives of τ_i."""
+    sym = dynamics.symbols
+    tau = dynamics.inverse_dynamics
+    return _jacobian(tau, sym.q), _jacobian(tau, sym.qd)
+
+
+def mass_matrix_inverse(dynamics: Dynamics) -> Matrix | None:
+    """B⁻¹ (the full symmetric matrix) from the factorisation; None when B is singular."""
+    graph = dynamics.graph
+    n = len(dynamics.symbols.q)
+    try:
+        factors = factorise(graph, dynamics.mass_matrix)
+    except SingularMassMatrix:
+        return None
+    columns = []
+    for k in range(n):
+        unit = [graph.lift(1.0 if i == k else 0.0) for i in range(n)]
+        columns.append(solve_factorised(graph, factors, unit))
+    # symmetric: the upper triangle from the columns, mirrored (one value per pair)
+    return tuple(tuple(columns[max(r, c)][min(r, c)] for c in range(n)) for r in range(n))
+
+
+def forward_dynamics_derivatives(dynamics: Dynamics) -> tuple[Matrix, Matrix] | None:
+    """(∂q̈/∂q, ∂q̈/∂q̇), each N × N; None when B is singular."""
+    if dynamics.forward_dynamics is None:
+        return None
+    graph = dynamics.graph
+    sym = dynamics.symbols
+    n = len(sym.q)
+    d_dq, d_dqd = inverse_dynamics_derivatives(dynamics)
+    at_fd = dict(zip(sym.qdd, dynamics.forward_dynamics, strict=True))
+    flat = [x for row in d_dq for x in row] + [x for row in d_dqd for x in row]
+    values = substitute(flat, at_fd)
+    factors = factorise(graph, dynamics.mass_matrix)
+    out = []
+    for part in (values[: n * n], values[n * n :]):
+        columns = []
+        for c in range(n):
+            rhs = [graph.neg(part[r * n + c]) for r in range(n)]
+            columns.append(solve_factorised(graph, factors, rhs))
+        out.append(tuple(tuple(columns[c][r] for c in range(n)) for r in range(n)))
+    return out[0], out[1]

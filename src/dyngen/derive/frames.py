@@ -1,0 +1,96 @@
+"""Kinematics of named frames: pose, geometric Jacobians and J̇ q̇, for control.
+
+A frame is a link frame (named after its link) or one of the robot file's ``frames``,
+rigidly attached to a link: T_0F = T_0,link · [R_F | p_F]. With o_j and z_j the origin and
+axis of joint j in the base frame (its joint frame F_j), p the frame's origin and g_j the
+multiplier of the coordinate that drives joint j (1, or a mimic's),
+
+    J_k = Σ_{j on the path to the frame, driven by k} g_j [z_j × (p − o_j); z_j]  (revolute)
+                                                      g_j [z_j; 0]                (prismatic)
+
+rows [v; ω]: the frame origin's linear velocity and the frame's angular velocity, in base
+axes (Pinocchio's LOCAL_WORLD_ALIGNED). The local Jacobian is the same twist in the frame's
+own axes, R_0Fᵀ J (Pinocchio's LOCAL). J̇ q̇ is the derivative of J(q) q̇ along the motion
+at q̈ = 0 — the classical acceleration of the frame's origin and the frame's angular
+acceleration when q̈ = 0, so that ẍ = J q̈ + J̇ q̇ (operational-space control) — taken by
+forward-mode differentiation of J q̇ with tangent q̇ on q.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from ..expr import Expr, derivative
+from ..kinematics import Symbols, Transform, compose, joint_chain, joint_frames
+from ..linalg import ZERO3, Vec3, cross, tmatvec, vsub
+from ..model import JointType, Robot
+
+
+@dataclass(frozen=True)
+class FrameKinematics:
+    """The generated quantities of one frame, every one an expression in the symbols."""
+
+    name: str
+    pose: tuple[tuple[Expr, ...], ...]  # 4 × 4 homogeneous T_0F, row-major
+    jacobian: tuple[tuple[Expr, ...], ...]  # 6 × N, rows [v; ω] in base axes
+    jacobian_local: tuple[tuple[Expr, ...], ...]  # 6 × N, rows [v; ω] in the frame's axes
+    jacobian_dot_qd: tuple[Expr, ...]  # 6: J̇ q̇ in base axes
+
+
+def frame_names(robot: Robot) -> list[str]:
+    """Every frame a function can be generated for: each link's, then the file's ``frames``."""
+    return [robot.link_name(i) for i in range(len(robot.links))] + [f.name for f in robot.frames]
+
+
+def frame_kinematics(robot: Robot, sym: Symbols, names: list[str]) -> list[FrameKinematics]:
+    """Pose, Jacobians and J̇ q̇ of each named frame (see the module docstring)."""
+    graph = sym.graph
+    bodies = joint_chain(robot, sym)
+    joints = joint_frames(graph, bodies, sym.link_q)
+    links = [compose(f, b.to_link_frame) for f, b in zip(joints, bodies, strict=True)]
+    index = {robot.link_name(i): i for i in range(len(robot.links))}
+    extra = {f.name: f for f in robot.frames}
+    out = []
+    for name in names:
+        if name in index:
+            link = index[name]
+            pose: Transform = links[link]
+        else:
+            frame = extra[name]
+            link = frame.link
+            attached: Transform = (frame.rotation, frame.translation)  # type: ignore[assignment]
+            pose = attached if link < 0 else compose(links[link], attached)
+        rot, p = pose
+        columns: list[tuple[Expr | float, ...]] = [(0.0,) * 6 for _ in range(robot.dof)]
+        j = link
+        while j >= 0:
+            z = tuple(joints[j][0][r][2] for r in range(3))
+            if bodies[j].joint is JointType.REVOLUTE:
+                v, w = cross(z, vsub(p, joints[j][1])), z
+            else:
+                v, w = z, ZERO3
+            k, multiplier, _ = sym.coordinates[j]
+            column = (*v, *w)
+            columns[k] = tuple(
+                c + (x if multiplier == 1.0 else multiplier * x)
+                for c, x in zip(columns[k], column, strict=True)
+            )
+            j = bodies[j].parent
+        jac = tuple(tuple(graph.lift(columns[k][r]) for k in range(robot.dof)) for r in range(6))
+        local_columns = []
+        for k in range(robot.dof):
+            v_k: Vec3 = tuple(jac[r][k] for r in range(3))  # type: ignore[assignment]
+            w_k: Vec3 = tuple(jac[r][k] for r in range(3, 6))  # type: ignore[assignment]
+            local_columns.append((*tmatvec(rot, v_k), *tmatvec(rot, w_k)))
+        local = tuple(
+            tuple(graph.lift(local_columns[k][r]) for k in range(robot.dof)) for r in range(6)
+        )
+        twist = [
+            graph.sum(graph.mul(jac[r][k], sym.qd[k]) for k in range(robot.dof)) for r in range(6)
+        ]
+        jdot_qd = tuple(derivative(twist, dict(zip(sym.q, sym.qd, strict=True))))
+        homogeneous = tuple(tuple(graph.lift(x) for x in (*rot[r], p[r])) for r in range(3)) + (
+            tuple(graph.lift(x) for x in (0.0, 0.0, 0.0, 1.0)),
+        )
+        out.append(FrameKinematics(name, homogeneous, jac, local, jdot_qd))
+    return out

@@ -1,0 +1,128 @@
+"""Frames, Jacobians and the derivatives of the dynamics, on the expression graph.
+
+Each quantity is held to something computed without it: poses to the reference's product of
+DH matrices, Jacobians to the velocity of those poses by central differences along q̇, J̇ q̇
+and every derivative to central differences of the values they differentiate (fourth-order
+stencil, h = 1e-3: truncation ≈ h⁴, rounding ≈ 1e-16/h, so ≈ 1e-10 relative), B⁻¹ to the
+inverse of the reference's B. Tolerances are stated per check.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from conftest import ROOT, assert_close
+
+from dyngen.derive import Method, derive
+from dyngen.derive.derivatives import (
+    forward_dynamics_derivatives,
+    inverse_dynamics_derivatives,
+    mass_matrix_inverse,
+)
+from dyngen.derive.frames import frame_kinematics
+from dyngen.expr import evaluate
+from dyngen.load import load_robot
+from dyngen.reference import ReferenceRobot
+
+ROBOTS = ["panda", "puma560", "stanford"]
+H = 1e-3
+
+
+def central(f, x: np.ndarray, direction: np.ndarray) -> np.ndarray:
+    """d/dt f(x + t d) at t = 0, fourth-order central differences."""
+    return (
+        f(x - 2 * H * direction)
+        - 8 * f(x - H * direction)
+        + 8 * f(x + H * direction)
+        - f(x + 2 * H * direction)
+    ) / (12 * H)
+
+
+class Graph:
+    """Numeric evaluation of derived expressions at a state."""
+
+    def __init__(self, dynamics):
+        self.sym = dynamics.symbols
+
+    def __call__(self, exprs, q, qd=None, qdd=None, tau=None) -> np.ndarray:
+        values = {}
+        for name, v in (("q", q), ("qd", qd), ("qdd", qdd), ("tau", tau)):
+            if v is not None:
+                values.update({f"{name}{i}": float(x) for i, x in enumerate(v)})
+        flat = [e for row in exprs for e in row] if isinstance(exprs[0], tuple) else list(exprs)
+        out = np.array(evaluate(flat, values))
+        return out.reshape(len(exprs), -1) if isinstance(exprs[0], tuple) else out
+
+
+@pytest.fixture(scope="module", params=ROBOTS)
+def model(request):
+    path = ROOT / "robots" / f"{request.param}.yaml"
+    robot = load_robot(path).robot
+    dynamics = derive(robot, Method.RECURSIVE)
+    return robot, dynamics, ReferenceRobot.from_file(path), Graph(dynamics)
+
+
+def states(n: int, count: int = 3):
+    rng = np.random.default_rng(7)
+    for _ in range(count):
+        yield rng.uniform(-np.pi, np.pi, n), rng.uniform(-2, 2, n), rng.uniform(-3, 3, n)
+
+
+def test_tip_pose_jacobians_and_jdot_qd(model):
+    robot, dynamics, reference, at = model
+    tip = robot.link_name(len(robot.links) - 1)
+    frame = frame_kinematics(robot, dynamics.symbols, [tip])[0]
+    for q, qd, _ in states(robot.dof):
+        pose = at(frame.pose, q)
+        assert_close(pose, reference.link_frames(q)[-1], 1e-13, "pose")
+        # J q̇ = [ṗ; ω] with Ṙ Rᵀ = S(ω), by differences of the reference's pose along q̇
+        rate = central(lambda x: reference.link_frames(x)[-1], q, qd)
+        omega_skew = rate[:3, :3] @ pose[:3, :3].T
+        twist = np.r_[rate[:3, 3], omega_skew[2, 1], omega_skew[0, 2], omega_skew[1, 0]]
+        jac = at(frame.jacobian, q)
+        assert_close(jac @ qd, twist, 1e-9, "J qd")
+        local = at(frame.jacobian_local, q)
+        rot = pose[:3, :3]
+        assert_close(local, np.vstack([rot.T @ jac[:3], rot.T @ jac[3:]]), 1e-13, "local")
+        jdot = central(lambda x: at(frame.jacobian, x) @ qd, q, qd)
+        assert_close(at(frame.jacobian_dot_qd, q, qd), jdot, 1e-8, "Jdot qd")
+
+
+def test_inverse_dynamics_derivatives(model):
+    robot, dynamics, reference, at = model
+    d_dq, d_dqd = inverse_dynamics_derivatives(dynamics)
+    tau = dynamics.inverse_dynamics
+    for q, qd, qdd in states(robot.dof):
+        qd = qd + 0.5 * np.sign(qd)  # keep every q̇ away from the Coulomb step at 0
+        got_q, got_qd = at(d_dq, q, qd, qdd), at(d_dqd, q, qd, qdd)
+        for k in range(robot.dof):
+            e = np.eye(robot.dof)[k]
+            assert_close(got_q[:, k], central(lambda x: at(tau, x, qd, qdd), q, e), 1e-8, "dq")
+            assert_close(got_qd[:, k], central(lambda x: at(tau, q, x, qdd), qd, e), 1e-8, "dqd")
+        # and the reference's own τ (its C q̇ comes from differences: ≈ 1e-9, so 1e-5 here)
+        k = robot.dof - 1
+        e = np.eye(robot.dof)[k]
+        ref = central(lambda x: reference.inverse_dynamics(x, qd, qdd), q, e)
+        assert_close(got_q[:, k], ref, 1e-5, "dq against the reference")
+
+
+def test_forward_dynamics_derivatives_and_inverse_mass_matrix(model):
+    robot, dynamics, reference, at = model
+    pair = forward_dynamics_derivatives(dynamics)
+    assert pair is not None
+    d_dq, d_dqd = pair
+    b_inverse = mass_matrix_inverse(dynamics)
+    assert b_inverse is not None
+    qdd = dynamics.forward_dynamics
+    for q, qd, tau in states(robot.dof):
+        qd = qd + 0.5 * np.sign(qd)
+        inverse = at(b_inverse, q)
+        assert_close(inverse @ reference.mass_matrix(q), np.eye(robot.dof), 1e-10, "B^-1 B")
+        assert_close(inverse, inverse.T, 0.0, "symmetric")
+        got_q, got_qd = at(d_dq, q, qd, tau=tau), at(d_dqd, q, qd, tau=tau)
+        for k in range(robot.dof):
+            e = np.eye(robot.dof)[k]
+            fd_q = central(lambda x: at(qdd, x, qd, tau=tau), q, e)
+            fd_qd = central(lambda x: at(qdd, q, x, tau=tau), qd, e)
+            assert_close(got_q[:, k], fd_q, 1e-7, "dqdd/dq")
+            assert_close(got_qd[:, k], fd_qd, 1e-7, "dqdd/dqd")
