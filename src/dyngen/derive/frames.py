@@ -89,8 +89,7 @@ def frame_kinematics(robot: Robot, sym: Symbols, names: list[str]) -> list[Frame
             graph.sum(graph.mul(jac[r][k], sym.qd[k]) for k in range(robot.dof)) for r in range(6)
         ]
         jdot_qd = tuple(derivative(twist, dict(zip(sym.q, sym.qd, strict=True))))
-        homogeneous = tuple(tuple(graph.lift(x) for x in (*rot[r], p[r])) for r in range(3)) + (
-            tuple(graph.lift(x) for x in (0.0, 0.0, 0.0, 1.0)),
-        )
+        rows = [tuple(graph.lift(x) for x in (*rot[r], p[r])) for r in range(3)]
+        homogeneous = (*rows, tuple(graph.lift(x) for x in (0.0, 0.0, 0.0, 1.0)))
         out.append(FrameKinematics(name, homogeneous, jac, local, jdot_qd))
     return out
