@@ -126,3 +126,39 @@ def test_forward_dynamics_derivatives_and_inverse_mass_matrix(model):
             fd_qd = central(lambda x: at(qdd, q, x, tau=tau), qd, e)
             assert_close(got_q[:, k], fd_q, 1e-7, "dqdd/dq")
             assert_close(got_qd[:, k], fd_qd, 1e-7, "dqdd/dqd")
+
+
+def test_generated_c_computes_what_the_graph_does(tmp_path):
+    """The compiled functions (strict flags) equal the expressions verified above, to 1e-12."""
+    from conftest import compile_shared, run_generate
+
+    from dyngen.check import CDynamics
+
+    path = ROOT / "robots" / "panda.yaml"
+    run_generate(path, tmp_path, "-t", "c", "--derivatives", "--frames", "link7,link4")
+    lib = CDynamics(compile_shared(tmp_path / "panda_dynamics.c"), "panda", 7)
+    robot = load_robot(path).robot
+    dynamics = derive(robot, Method.RECURSIVE)
+    at = Graph(dynamics)
+    frames = frame_kinematics(robot, dynamics.symbols, ["link7", "link4"])
+    d_tau = inverse_dynamics_derivatives(dynamics)
+    d_qdd = forward_dynamics_derivatives(dynamics)
+    assert d_qdd is not None
+    for q, qd, qdd in states(7):
+        n = (7, 7)
+        for got, want in zip(lib.call("inverse_dynamics_derivatives", [q, qd, qdd], [n, n]), d_tau):
+            assert_close(got, at(want, q, qd, qdd), 1e-12, "dtau")
+        for got, want in zip(lib.call("forward_dynamics_derivatives", [q, qd, qdd], [n, n]), d_qdd):
+            assert_close(got, at(want, q, qd, tau=qdd), 1e-11, "dqdd")
+        (b_inverse,) = lib.call("mass_matrix_inverse", [q], [n])
+        assert_close(b_inverse @ lib.mass_matrix(q), np.eye(7), 1e-12, "Binv")
+        for frame in frames:
+            name = frame.name
+            (pose,) = lib.call(f"pose_{name}", [q], [(4, 4)])
+            assert_close(pose, at(frame.pose, q), 1e-13, f"pose {name}")
+            (jac,) = lib.call(f"jacobian_{name}", [q], [(6, 7)])
+            assert_close(jac, at(frame.jacobian, q), 1e-13, f"J {name}")
+            (local,) = lib.call(f"jacobian_local_{name}", [q], [(6, 7)])
+            assert_close(local, at(frame.jacobian_local, q), 1e-13, f"J local {name}")
+            (acc,) = lib.call(f"jacobian_dot_qd_{name}", [q, qd], [(6,)])
+            assert_close(acc, at(frame.jacobian_dot_qd, q, qd), 1e-12, f"Jdot qd {name}")

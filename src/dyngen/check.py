@@ -125,6 +125,20 @@ class CDynamics:
         fn(*[a.ctypes.data_as(ptr) for a in arrays], out.ctypes.data_as(ptr))
         return out.astype(np.float64)
 
+    def call(self, name: str, inputs, shapes: list[tuple[int, ...]]):
+        """Any generated void function: one output array per shape, returned as a tuple."""
+        import numpy as np
+
+        fn = getattr(self.lib, f"{self.prefix}_{name}")
+        if self.params is not None:
+            inputs = [*inputs, self.params]
+        arrays = [np.ascontiguousarray(x, dtype=self.dtype) for x in inputs]
+        outputs = [np.full(int(np.prod(s)), np.nan, dtype=self.dtype) for s in shapes]
+        ptr = ctypes.POINTER(self.real)
+        fn.restype = None
+        fn(*[a.ctypes.data_as(ptr) for a in [*arrays, *outputs]])
+        return tuple(o.astype(np.float64).reshape(s) for o, s in zip(outputs, shapes, strict=True))
+
     def mass_matrix(self, q):
         return self._call("mass_matrix", [q], self.dof**2).reshape(self.dof, self.dof)
 

@@ -112,6 +112,20 @@ def main() -> None:
     help="C trigonometry: inline (one vectorisable sincos of all angles, a few ulp of libm) or libm calls.",
 )
 @click.option(
+    "--frames",
+    "frames",
+    default=None,
+    metavar="F1,F2,…",
+    help="Frames that get pose, Jacobian and Jdot-qd functions: link names (link1… in a DH "
+    "table) or the robot file's 'frames'; default: the tip (the last link).",
+)
+@click.option(
+    "--derivatives",
+    is_flag=True,
+    help="Also write inverse_dynamics_derivatives, forward_dynamics_derivatives and "
+    "mass_matrix_inverse (large: about 15 000 operations for a 7-joint arm).",
+)
+@click.option(
     "--check",
     is_flag=True,
     help="Write nothing; exit 0 if the outputs are up to date, 1 if they would change (naming them).",
@@ -133,6 +147,8 @@ def generate(
     method: str,
     precision: str,
     trig: str,
+    frames: str | None,
+    derivatives: bool,
     check: bool,
     depfile: Path | None,
     strict: bool,
@@ -160,6 +176,10 @@ def generate(
             method=method,
             precision=precision,
             trig=trig,
+            frames=None
+            if frames is None
+            else tuple(f.strip() for f in frames.split(",") if f.strip()),
+            derivatives=derivatives,
         )
         stages = _stages(quiet)
         files, warnings = pipeline.generate(loaded.robot, config, stages)

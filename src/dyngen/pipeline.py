@@ -2,15 +2,23 @@
 
 from __future__ import annotations
 
+import difflib
 from dataclasses import dataclass
 
 from .derive import Dynamics, Method, derive
 from .derive.base import BaseParameters, base_parameters
 from .derive.regressor import parameter_names, standard_parameters
 from .emit import CodeUnit, Target, render
-from .errors import Diagnostic
+from .errors import Diagnostic, InputError
 from .expr import ancestors, evaluate, evaluate_batch
-from .functions import SCALAR, generate_functions
+from .functions import (
+    DERIVATIVE_FUNCTIONS,
+    FUNCTIONS,
+    SCALAR,
+    Function,
+    frame_functions,
+    generate_functions,
+)
 from .model import Robot
 from .progress import NO_STAGES, Stages
 
@@ -26,6 +34,56 @@ class GenerateConfig:
     method: str = AUTO  # "auto": per function, the route giving the fewest operations
     precision: str = "double"  # of the C target: "double" or "float"
     trig: str = "inline"  # of the C target: "inline" sincos helper or "libm" calls
+    frames: tuple[str, ...] | None = None  # frames with pose/Jacobian functions (None: the tip)
+    derivatives: bool = False  # also ∂τ/∂(q, q̇), ∂q̈/∂(q, q̇) and B⁻¹ (large: opt-in)
+
+
+def frame_symbol(name: str) -> str:
+    """A frame's name as it appears in C symbols: letters, digits and '_' (others become '_')."""
+    text = "".join(c if c.isascii() and (c.isalnum() or c == "_") else "_" for c in name)
+    return text if text and not text[0].isdigit() else f"_{text}"
+
+
+def function_specs(
+    robot: Robot, frames: tuple[str, ...] | None, derivatives: bool = False
+) -> list[Function]:
+    """Every function to generate: the dynamics, their derivatives, and the frames' kinematics.
+
+    ``frames`` names link frames (``link1``… or the links' names) or the robot file's
+    ``frames``; None selects the tip, the last link. An unknown name is an input error.
+    """
+    from .derive.frames import frame_names
+
+    known = frame_names(robot)
+    chosen = list(frames) if frames is not None else [robot.link_name(len(robot.links) - 1)]
+    problems = []
+    for name in chosen:
+        if name not in known:
+            close = difflib.get_close_matches(name, known, n=1, cutoff=0.6)
+            hint = f"; did you mean '{close[0]}'?" if close else f" (frames: {', '.join(known)})"
+            problems.append(
+                Diagnostic(robot.source, 1, 1, "--frames", f"no frame named {name!r}{hint}")
+            )
+    symbols: dict[str, str] = {}
+    for name in dict.fromkeys(chosen):
+        symbol = frame_symbol(name)
+        if symbol in symbols:
+            problems.append(
+                Diagnostic(
+                    robot.source,
+                    1,
+                    1,
+                    "--frames",
+                    f"frames {symbols[symbol]!r} and {name!r} would both be called {symbol!r} in C",
+                )
+            )
+        symbols[symbol] = name
+    if problems:
+        raise InputError(problems)
+    specs = [*FUNCTIONS, *(DERIVATIVE_FUNCTIONS if derivatives else ())]
+    for symbol, name in symbols.items():
+        specs += frame_functions(name, symbol)
+    return specs
 
 
 def methods_for(method: str) -> list[Method]:
@@ -69,7 +127,13 @@ def code_unit(robot: Robot, config: GenerateConfig, stages: Stages = NO_STAGES) 
             None if stages.report is None else (lambda name: stages.report(f"optimise: {name}"))
         )
         functions = tuple(
-            generate_functions(derivations, base, fallback=recursive, progress=progress)
+            generate_functions(
+                derivations,
+                base,
+                fallback=recursive,
+                progress=progress,
+                specs=function_specs(robot, config.frames, config.derivatives),
+            )
         )
     if Target.C in config.targets:
         with stages.stage("optimise (C statement order)"):

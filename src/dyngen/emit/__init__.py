@@ -17,7 +17,17 @@ from .. import __version__
 from ..derive.base import BaseParameters
 from ..derive.regressor import parameter_names
 from ..errors import Diagnostic
-from ..functions import BASE_REGRESSOR, INPUTS, MATRIX, REGRESSOR, SCALAR, GeneratedFunction
+from ..functions import (
+    BASE_REGRESSOR,
+    INPUTS,
+    JACOBIAN,
+    MATRIX,
+    POSE,
+    REGRESSOR,
+    SCALAR,
+    SPATIAL,
+    GeneratedFunction,
+)
 from ..model import Parameter, Robot
 from .printers import CPrinter, NumpyPrinter
 
@@ -68,6 +78,19 @@ def _angle_array(angles) -> str | None:
     return first.array if first.index == 0 else f"{first.array} + {first.index}"
 
 
+def output_size(prefix: str, kind: str) -> str:
+    """The length of an output array of ``kind``, as a C expression of the header's macros."""
+    p = prefix.upper()
+    return {
+        MATRIX: f"{p}_DOF * {p}_DOF",
+        REGRESSOR: f"{p}_DOF * {p}_NUM_STANDARD_PARAMETERS",
+        BASE_REGRESSOR: f"{p}_DOF * {p}_NUM_BASE_PARAMETERS",
+        POSE: "16",
+        JACOBIAN: f"6 * {p}_DOF",
+        SPATIAL: "6",
+    }.get(kind, f"{p}_DOF")
+
+
 def c_signature(prefix: str, real: str, f: GeneratedFunction) -> str:
     """The C prototype of a generated function (without the trailing semicolon)."""
     p = prefix.upper()
@@ -75,13 +98,9 @@ def c_signature(prefix: str, real: str, f: GeneratedFunction) -> str:
     name = f"{prefix}_{f.spec.name}"
     if f.spec.kind == SCALAR:
         return f"{real} {name}({', '.join(args)})"
-    columns = {
-        MATRIX: f"{p}_DOF",
-        REGRESSOR: f"{p}_NUM_STANDARD_PARAMETERS",
-        BASE_REGRESSOR: f"{p}_NUM_BASE_PARAMETERS",
-    }.get(f.spec.kind)
-    size = f"{p}_DOF * {columns}" if columns else f"{p}_DOF"
-    return f"void {name}({', '.join([*args, f'{real} {f.spec.output}[{size}]'])})"
+    size = output_size(prefix, f.spec.kind)
+    outputs = [f"{real} {output}[{size}]" for output in f.spec.outputs]
+    return f"void {name}({', '.join([*args, *outputs])})"
 
 
 def _environment() -> jinja2.Environment:
