@@ -119,12 +119,14 @@ def test_reference_shares_no_code_with_the_derivation():
     assert imported <= {
         "__future__",
         "ast",
+        "difflib",
         "math",
         "operator",
         "collections",
         "dataclasses",
         "pathlib",
         "typing",
+        "xml",  # xml.parsers.expat reads URDF files
         "numpy",
         "yaml",
     }

@@ -124,12 +124,14 @@ rejected, as is an undeclared bare name.
 from __future__ import annotations
 
 import ast
+import difflib
 import math
 import operator
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
+from xml.parsers import expat
 
 import numpy as np
 import yaml
@@ -158,10 +160,29 @@ _FD_WEIGHTS = np.array([1.0, -8.0, 8.0, -1.0]) / 12.0
 
 _CONVENTIONS = ("standard", "modified")
 _JOINTS = ("revolute", "prismatic")
-_TOP_KEYS = frozenset({"name", "convention", "gravity", "parameters", "links"})
-_LINK_KEYS = frozenset(
-    {"name", "joint", "a", "alpha", "d", "theta", "mass", "com", "inertia", "motor", "friction"}
+_TOP_KEYS = frozenset(
+    {"name", "convention", "gravity", "parameters", "links", "frames", "tip", "lock"}
 )
+_LINK_KEYS = frozenset(
+    {
+        "name", "joint_name", "joint", "a", "alpha", "d", "theta", "mass", "com", "inertia",
+        "motor", "friction", "limits",
+    }
+)  # fmt: skip
+_FRAME_LINK_KEYS = frozenset(
+    {
+        "name", "joint_name", "parent", "joint", "origin", "axis", "mimic", "limits", "mass",
+        "com", "inertia", "motor", "friction",
+    }
+)  # fmt: skip
+_DH_ONLY_KEYS = ("a", "alpha", "d", "theta")
+_FRAME_ONLY_KEYS = ("origin", "axis", "parent", "mimic")
+_FRAME_JOINTS = ("revolute", "continuous", "prismatic", "fixed")
+_ORIGIN_KEYS = frozenset({"xyz", "rpy"})
+_MIMIC_KEYS = frozenset({"joint", "multiplier", "offset"})
+_LIMIT_KEYS = frozenset({"q", "qd", "qdd"})
+_NAMED_FRAME_KEYS = frozenset({"parent", "xyz", "rpy"})
+_BASE = "base"
 _MOTOR_KEYS = frozenset({"inertia", "gear_ratio"})
 _FRICTION_KEYS = frozenset({"viscous", "coulomb"})
 _INERTIA_DIAGONAL = ("ixx", "iyy", "izz")
@@ -411,6 +432,47 @@ def _vee(skew: np.ndarray) -> np.ndarray:
     )
 
 
+def _skew(u: np.ndarray) -> np.ndarray:
+    """[u]x, the cross-product matrix: [u]x v = u x v."""
+    return np.array([[0.0, -u[2], u[1]], [u[2], 0.0, -u[0]], [-u[1], u[0], 0.0]])
+
+
+def _rpy_matrix(rpy: np.ndarray) -> np.ndarray:
+    """R(rpy) = Rz(yaw) Ry(pitch) Rx(roll) (URDF's fixed-axis roll, pitch, yaw), 3x3."""
+    roll, pitch, yaw = (float(x) for x in rpy)
+    cr, sr = math.cos(roll), math.sin(roll)
+    cp, sp = math.cos(pitch), math.sin(pitch)
+    cy, sy = math.cos(yaw), math.sin(yaw)
+    r_x = np.array([[1.0, 0.0, 0.0], [0.0, cr, -sr], [0.0, sr, cr]])
+    r_y = np.array([[cp, 0.0, sp], [0.0, 1.0, 0.0], [-sp, 0.0, cp]])
+    r_z = np.array([[cy, -sy, 0.0], [sy, cy, 0.0], [0.0, 0.0, 1.0]])
+    return r_z @ r_y @ r_x
+
+
+def _placement(xyz: np.ndarray, rpy: np.ndarray) -> np.ndarray:
+    """T(xyz) R(rpy) as a 4x4 homogeneous transform."""
+    out = np.eye(4)
+    out[:3, :3] = _rpy_matrix(rpy)
+    out[:3, 3] = xyz
+    return out
+
+
+def _axis_motion(kind: str, axis: np.ndarray, value: np.ndarray) -> np.ndarray:
+    """M(axis, q) for q of shape (N,), real or complex -> (N, 4, 4).
+
+    revolute: Rodrigues' rotation ``I + sin q [u]x + (1 - cos q) [u]x^2`` about the unit
+    ``axis`` u; prismatic: the translation ``q u``.
+    """
+    out = _identity_like(value)
+    if kind == "revolute":
+        k = _skew(axis)
+        out[:, :3, :3] += np.sin(value)[:, None, None] * k
+        out[:, :3, :3] += (1.0 - np.cos(value))[:, None, None] * (k @ k)
+    else:
+        out[:, :3, 3] = value[:, None] * axis
+    return out
+
+
 # --------------------------------------------------------------------------
 # Robot
 # --------------------------------------------------------------------------
@@ -442,6 +504,364 @@ class Link:
     coulomb_pos: float = 0.0
     coulomb_neg: float = 0.0
     name: str | None = None
+    joint_name: str | None = None
+
+
+@dataclass(frozen=True, eq=False)
+class Body:
+    """One link of a tree given by its joint frame (the YAML frame form and URDF).
+
+    Its frame is ``T_0(name) = T_0(parent) T(xyz) R(rpy) M(axis, q_joint)``, ``M`` a rotation
+    by ``q_joint`` about the unit ``axis`` (revolute; ``continuous`` is read as revolute), a
+    translation ``q_joint axis`` (prismatic) or the identity (fixed).  ``com`` and ``inertia``
+    (about the COM) are in this link frame.  ``mimic`` = (master joint name, multiplier,
+    offset): ``q_joint = multiplier q_master + offset``.  ``limits`` = (lower, upper, qd, qdd),
+    None where not given (read for completeness; the dynamics do not use them).  Motor and
+    friction as in :class:`Link`, acting on the joint's own coordinate ``q_joint``.
+    """
+
+    name: str
+    joint_name: str
+    parent: str
+    joint: str
+    xyz: np.ndarray
+    rpy: np.ndarray
+    axis: np.ndarray
+    mass: float
+    com: np.ndarray
+    inertia: np.ndarray
+    motor_inertia: float = 0.0
+    gear_ratio: float = 1.0
+    viscous: float = 0.0
+    coulomb_pos: float = 0.0
+    coulomb_neg: float = 0.0
+    mimic: tuple[str, float, float] | None = None
+    limits: tuple[float | None, float | None, float | None, float | None] | None = None
+
+
+def _did_you_mean(name: str, known: Sequence[str]) -> str:
+    close = difflib.get_close_matches(name, list(known), n=1)
+    return f" (did you mean {close[0]!r}?)" if close else f" (known: {sorted(known)})"
+
+
+def _unit_axis(axis: np.ndarray, what: str) -> np.ndarray:
+    norm = float(np.linalg.norm(axis))
+    if norm == 0.0 or not math.isfinite(norm):
+        raise ValueError(f"{what}: the joint axis must be a nonzero vector, got {list(axis)}")
+    return axis / norm
+
+
+def _parse_limits(value: Any, what: str, strict: bool) -> tuple[Any, ...] | None:
+    """(lower, upper, qd, qdd) of a ``limits: {q: [lo, hi], qd, qdd}`` mapping."""
+    if value is None:
+        return None
+    if not isinstance(value, Mapping):
+        raise ValueError(f"{what}: expected a mapping {{q: [lower, upper], qd, qdd}}")
+    unknown = set(value) - _LIMIT_KEYS
+    if unknown and strict:
+        raise ValueError(f"{what}: unknown limit keys {sorted(unknown)}")
+    lower = upper = None
+    if "q" in value:
+        pair = value["q"]
+        if not isinstance(pair, (list, tuple)) or len(pair) != 2:
+            raise ValueError(f"{what}.q: expected [lower, upper], got {pair!r}")
+        lower, upper = parse_number(pair[0], f"{what}.q[0]"), parse_number(pair[1], f"{what}.q[1]")
+        if lower > upper:
+            raise ValueError(f"{what}.q: lower {lower} > upper {upper}")
+    rates = []
+    for key in ("qd", "qdd"):
+        rate = None if value.get(key) is None else parse_number(value[key], f"{what}.{key}")
+        if rate is not None and rate <= 0:
+            raise ValueError(f"{what}.{key} must be > 0")
+        rates.append(rate)
+    return lower, upper, rates[0], rates[1]
+
+
+def _parse_frame_link(
+    row: Mapping[str, Any], k: int, previous: str, strict: bool, number: NumberParser
+) -> Body:
+    """One entry of a frame-form ``links:`` list (position ``k`` from 0)."""
+    what = f"links[{k}]"
+    unknown = set(row) - _FRAME_LINK_KEYS
+    dh = [key for key in _DH_ONLY_KEYS if key in row]
+    if dh:
+        raise ValueError(
+            f"{what}: DH keys {dh} in a file whose links use the frame form "
+            f"(origin/axis/parent or joint fixed/continuous, or convention: frames); "
+            "write every link either as a DH row (a, alpha, d, theta) or by its joint frame"
+        )
+    if unknown and strict:
+        raise ValueError(f"{what}: unknown keys {sorted(unknown)}")
+    joint = row.get("joint", "revolute")
+    if joint not in _FRAME_JOINTS:
+        raise ValueError(f"{what}.joint must be one of {_FRAME_JOINTS}, got {joint!r}")
+    joint = "revolute" if joint == "continuous" else str(joint)
+    names = []
+    for key, default in (
+        ("name", f"link{k + 1}"),
+        ("joint_name", f"joint{k + 1}"),
+        ("parent", previous),
+    ):
+        value = row.get(key, default)
+        if not isinstance(value, str) or not value:
+            raise ValueError(f"{what}.{key} must be a non-empty string, got {value!r}")
+        names.append(value)
+    origin = row.get("origin") or {}
+    if not isinstance(origin, Mapping):
+        raise ValueError(f"{what}.origin: expected a mapping {{xyz, rpy}}, got {origin!r}")
+    if set(origin) - _ORIGIN_KEYS:
+        raise ValueError(f"{what}.origin: unknown keys {sorted(set(origin) - _ORIGIN_KEYS)}")
+    xyz = _parse_vector3(origin.get("xyz", [0, 0, 0]), f"{what}.origin.xyz")
+    rpy = _parse_vector3(origin.get("rpy", [0, 0, 0]), f"{what}.origin.rpy")
+    axis = _unit_axis(_parse_vector3(row.get("axis", [0, 0, 1]), f"{what}.axis"), f"{what}.axis")
+    mimic = None
+    if row.get("mimic") is not None:
+        spec = row["mimic"]
+        if not isinstance(spec, Mapping) or "joint" not in spec or set(spec) - _MIMIC_KEYS:
+            raise ValueError(f"{what}.mimic: expected {{joint, multiplier, offset}}, got {spec!r}")
+        mimic = (
+            str(spec["joint"]),
+            parse_number(spec.get("multiplier", 1), f"{what}.mimic.multiplier"),
+            parse_number(spec.get("offset", 0), f"{what}.mimic.offset"),
+        )
+    mass = number(row.get("mass", 0), f"{what}.mass")
+    if mass < 0:
+        raise ValueError(f"{what}.mass must be >= 0")
+    if joint == "fixed" and (row.get("motor") is not None or row.get("friction") is not None):
+        raise ValueError(f"{what}: a fixed joint has no motor or friction")
+    motor_inertia, gear_ratio = _parse_motor(row.get("motor"), f"{what}.motor", strict, number)
+    viscous, c_pos, c_neg = _parse_friction(row.get("friction"), f"{what}.friction", strict, number)
+    com = row.get("com")
+    return Body(
+        name=names[0],
+        joint_name=names[1],
+        parent=names[2],
+        joint=joint,
+        xyz=xyz,
+        rpy=rpy,
+        axis=axis,
+        mass=mass,
+        com=np.zeros(3) if com is None else _parse_vector3(com, f"{what}.com", number),
+        inertia=_parse_inertia(row.get("inertia"), f"{what}.inertia", strict, number),
+        motor_inertia=motor_inertia,
+        gear_ratio=gear_ratio,
+        viscous=viscous,
+        coulomb_pos=c_pos,
+        coulomb_neg=c_neg,
+        mimic=None if joint == "fixed" else mimic,  # a mimic on a fixed joint is ignored
+        limits=_parse_limits(row.get("limits"), f"{what}.limits", strict),
+    )
+
+
+def _parse_named_frames(block: Any) -> dict[str, tuple[str, np.ndarray, np.ndarray]]:
+    """``frames: {name: {parent, xyz, rpy}}`` -> {name: (parent link, xyz, rpy)}."""
+    if block is None:
+        return {}
+    if not isinstance(block, Mapping):
+        raise ValueError("'frames' must be a mapping of name -> {parent, xyz, rpy}")
+    out = {}
+    for name, spec in block.items():
+        what = f"frames.{name}"
+        if not isinstance(name, str) or not name:
+            raise ValueError(f"frames: {name!r} is not a frame name")
+        if not isinstance(spec, Mapping) or "parent" not in spec or set(spec) - _NAMED_FRAME_KEYS:
+            raise ValueError(f"{what}: expected {{parent, xyz, rpy}}, got {spec!r}")
+        out[name] = (
+            str(spec["parent"]),
+            _parse_vector3(spec.get("xyz", [0, 0, 0]), f"{what}.xyz"),
+            _parse_vector3(spec.get("rpy", [0, 0, 0]), f"{what}.rpy"),
+        )
+    return out
+
+
+def _parse_lock(block: Any) -> dict[str, float]:
+    if block is None:
+        return {}
+    if not isinstance(block, Mapping):
+        raise ValueError("'lock' must be a mapping of joint name -> value")
+    return {str(name): parse_number(value, f"lock.{name}") for name, value in block.items()}
+
+
+# --------------------------------------------------------------------------
+# URDF, read directly with expat (no DTD, no entities)
+# --------------------------------------------------------------------------
+
+
+@dataclass
+class _Element:
+    tag: str
+    attrib: dict[str, str]
+    line: int
+    children: list[_Element]
+
+    def find(self, tag: str) -> _Element | None:
+        return next((child for child in self.children if child.tag == tag), None)
+
+
+def _read_xml(text: str | bytes, source: str) -> _Element:
+    """Parse XML into a tree of :class:`_Element`; any DOCTYPE or entity declaration is refused."""
+    parser = expat.ParserCreate()
+    parser.SetParamEntityParsing(expat.XML_PARAM_ENTITY_PARSING_NEVER)
+    stack: list[_Element] = []
+    roots: list[_Element] = []
+
+    def start(tag: str, attrib: dict[str, str]) -> None:
+        element = _Element(tag, dict(attrib), parser.CurrentLineNumber, [])
+        (stack[-1].children if stack else roots).append(element)
+        stack.append(element)
+
+    def end(tag: str) -> None:
+        stack.pop()
+
+    def refuse(*args: Any) -> None:
+        raise ValueError(
+            f"{source}:{parser.CurrentLineNumber}: DOCTYPE and entity declarations are not "
+            "allowed in a URDF"
+        )
+
+    parser.StartElementHandler = start
+    parser.EndElementHandler = end
+    parser.StartDoctypeDeclHandler = refuse
+    parser.EntityDeclHandler = refuse
+    parser.ExternalEntityRefHandler = refuse
+    try:
+        parser.Parse(text, True)
+    except expat.ExpatError as exc:
+        raise ValueError(f"{source}:{exc.lineno}:{exc.offset + 1}: XML syntax: {exc}") from exc
+    return roots[0]
+
+
+def _urdf_numbers(
+    element: _Element | None, key: str, count: int, default: str, where: str
+) -> np.ndarray:
+    text = default if element is None else element.attrib.get(key, default)
+    try:
+        values = [float(x) for x in text.split()]
+    except ValueError:
+        values = []
+    if len(values) != count or not all(math.isfinite(v) for v in values):
+        raise ValueError(f"{where}: {key}={text!r} must be {count} finite numbers")
+    return np.array(values)
+
+
+def _urdf_bodies(root: _Element, source: str) -> tuple[str, str, list[Body]]:
+    """(robot name, root link name, one :class:`Body` per joint in file order) of a URDF."""
+    if root.tag != "robot":
+        raise ValueError(
+            f"{source}:{root.line}: the root element must be <robot>, not <{root.tag}>"
+        )
+    inertials: dict[str, tuple[float, np.ndarray, np.ndarray]] = {}
+    for link in (e for e in root.children if e.tag == "link"):
+        where = f"{source}:{link.line}: <link>"
+        name = link.attrib.get("name")
+        if not name:
+            raise ValueError(f"{where}: missing attribute 'name'")
+        if name in inertials:
+            raise ValueError(f"{where}: duplicate link name {name!r}")
+        inertial = link.find("inertial")
+        mass, com, inertia = 0.0, np.zeros(3), np.zeros((3, 3))
+        if inertial is not None:
+            where = f"{source}:{inertial.line}: <link name={name!r}>/inertial"
+            origin = inertial.find("origin")
+            com = _urdf_numbers(origin, "xyz", 3, "0 0 0", f"{where}/origin")
+            rot = _rpy_matrix(_urdf_numbers(origin, "rpy", 3, "0 0 0", f"{where}/origin"))
+            mass = float(_urdf_numbers(inertial.find("mass"), "value", 1, "0", f"{where}/mass")[0])
+            if mass < 0:
+                raise ValueError(f"{where}/mass: negative mass {mass}")
+            tensor = inertial.find("inertia")
+            get = {
+                key: float(_urdf_numbers(tensor, key, 1, "0", f"{where}/inertia")[0])
+                for key in ("ixx", "ixy", "ixz", "iyy", "iyz", "izz")
+            }
+            local = np.array(
+                [
+                    [get["ixx"], get["ixy"], get["ixz"]],
+                    [get["ixy"], get["iyy"], get["iyz"]],
+                    [get["ixz"], get["iyz"], get["izz"]],
+                ]
+            )
+            inertia = rot @ local @ rot.T  # the inertial frame's tensor in link axes
+        inertials[name] = (mass, com, inertia)
+    bodies: list[Body] = []
+    parent_of: dict[str, str] = {}
+    joint_names: set[str] = set()
+    for joint in (e for e in root.children if e.tag == "joint"):
+        where = f"{source}:{joint.line}: <joint>"
+        name, kind = joint.attrib.get("name"), joint.attrib.get("type")
+        if not name or not kind:
+            raise ValueError(f"{where}: missing attribute 'name' or 'type'")
+        if name in joint_names:
+            raise ValueError(f"{where}: duplicate joint name {name!r}")
+        joint_names.add(name)
+        if kind in ("floating", "planar"):
+            raise ValueError(f"{where}: {kind} joints are not supported (joint {name!r})")
+        if kind not in _FRAME_JOINTS:
+            raise ValueError(
+                f"{where}: unknown joint type {kind!r}{_did_you_mean(kind, _FRAME_JOINTS)}"
+            )
+        ends = []
+        for tag in ("parent", "child"):
+            element = joint.find(tag)
+            link_name = None if element is None else element.attrib.get("link")
+            if not link_name:
+                raise ValueError(f"{where}: <{tag} link=...> missing (joint {name!r})")
+            if link_name not in inertials:
+                raise ValueError(
+                    f"{where}/{tag}: unknown link {link_name!r}{_did_you_mean(link_name, list(inertials))}"
+                )
+            ends.append(link_name)
+        parent, child = ends
+        if child in parent_of:
+            raise ValueError(
+                f"{where}: link {child!r} has two parents ({parent_of[child]!r}, {parent!r})"
+            )
+        parent_of[child] = parent
+        origin = joint.find("origin")
+        axis = _urdf_numbers(joint.find("axis"), "xyz", 3, "1 0 0", f"{where}/axis")
+        mimic = None
+        mimic_element = joint.find("mimic")
+        if mimic_element is not None and kind != "fixed":
+            master = mimic_element.attrib.get("joint")
+            if not master:
+                raise ValueError(f"{where}/mimic: missing attribute 'joint'")
+            mimic = (
+                master,
+                float(_urdf_numbers(mimic_element, "multiplier", 1, "1", f"{where}/mimic")[0]),
+                float(_urdf_numbers(mimic_element, "offset", 1, "0", f"{where}/mimic")[0]),
+            )
+        limit = joint.find("limit")
+        limits = None
+        if limit is not None:
+            values = [
+                float(_urdf_numbers(limit, key, 1, limit.attrib[key], f"{where}/limit")[0])
+                if key in limit.attrib
+                else None
+                for key in ("lower", "upper", "velocity")
+            ]
+            limits = (values[0], values[1], values[2], None)
+        mass, com, inertia = inertials[child]
+        bodies.append(
+            Body(
+                name=child,
+                joint_name=name,
+                parent=parent,
+                joint="revolute" if kind == "continuous" else kind,
+                xyz=_urdf_numbers(origin, "xyz", 3, "0 0 0", f"{where}/origin"),
+                rpy=_urdf_numbers(origin, "rpy", 3, "0 0 0", f"{where}/origin"),
+                axis=np.array([1.0, 0.0, 0.0])
+                if kind == "fixed"
+                else _unit_axis(axis, f"{where}/axis"),
+                mass=mass,
+                com=com,
+                inertia=inertia,
+                mimic=mimic,
+                limits=limits,
+            )
+        )
+    roots = [name for name in inertials if name not in parent_of]
+    if len(roots) != 1:
+        raise ValueError(f"{source}: a URDF needs exactly one root link, found {roots}")
+    return root.attrib.get("name", "robot"), roots[0], bodies
 
 
 class ReferenceRobot:
@@ -453,45 +873,61 @@ class ReferenceRobot:
 
     def __init__(
         self,
-        links: Sequence[Link],
+        links: Sequence[Link] | Sequence[Body],
         convention: str = "standard",
         gravity: ArrayLike = DEFAULT_GRAVITY,
         name: str = "robot",
         parameter_defaults: Mapping[str, float] | None = None,
         parameter_values: Mapping[str, float] | None = None,
+        *,
+        frames: Mapping[str, tuple[str, ArrayLike, ArrayLike]] | None = None,
+        tip: str | None = None,
+        lock: Mapping[str, float] | None = None,
+        base: str = _BASE,
     ) -> None:
-        if convention not in _CONVENTIONS:
-            raise ValueError(f"convention must be one of {_CONVENTIONS}, got {convention!r}")
+        if convention not in (*_CONVENTIONS, "frames"):
+            raise ValueError(
+                f"convention must be one of {(*_CONVENTIONS, 'frames')}, got {convention!r}"
+            )
         if not links:
             raise ValueError("a robot needs at least one link")
-        for i, link in enumerate(links):
-            if link.joint not in _JOINTS:
-                raise ValueError(f"links[{i}].joint must be one of {_JOINTS}, got {link.joint!r}")
         self.name: str = name
         self.convention: str = convention
-        self.links: tuple[Link, ...] = tuple(links)
+        self.links: tuple[Any, ...] = tuple(links)
+        self.base: str = base
         self.g: np.ndarray = np.asarray(gravity, dtype=float).reshape(3)
-        self.dof: int = len(self.links)
         #: Declared parameter names (declaration order), their defaults and the values in effect.
         self.parameter_defaults: dict[str, float] = dict(parameter_defaults or {})
         self.parameter_names: tuple[str, ...] = tuple(self.parameter_defaults)
         self.parameter_values: dict[str, float] = dict(
             parameter_values if parameter_values is not None else self.parameter_defaults
         )
-        self._masses = np.array([link.mass for link in self.links])
-        self._coms = np.array([link.com for link in self.links])  # (n, 3)
-        self._inertias = np.array([link.inertia for link in self.links])  # (n, 3, 3)
-        self._revolute = np.array([link.joint == "revolute" for link in self.links])
-        # Rotor terms k_r^2 I_m (T gains 1/2 sum_i k_r,i^2 I_m,i qd_i^2) and friction.
-        self._rotor = np.array([link.gear_ratio**2 * link.motor_inertia for link in self.links])
-        self._viscous = np.array([link.viscous for link in self.links])
-        self._coulomb_pos = np.array([link.coulomb_pos for link in self.links])
-        self._coulomb_neg = np.array([link.coulomb_neg for link in self.links])
-        # Constant factors Tx(a) Rx(alpha) (standard) or Rx(alpha) Tx(a) (modified).
-        self._const = []
-        for link in self.links:
-            tx, rx = _trans_x(np.asarray(link.a)), _rot_x(np.asarray(link.alpha))
-            self._const.append(tx @ rx if convention == "standard" else rx @ tx)
+        if convention == "frames":
+            bodies: Sequence[Any] = self._setup_tree(links, tip, dict(lock or {}))
+        else:
+            if tip is not None or lock:
+                raise ValueError("'tip' and 'lock' need links in the frame form, not DH rows")
+            bodies = self._setup_dh(links)
+        self._masses = np.array([body.mass for body in bodies])
+        self._coms = np.array([body.com for body in bodies])  # (bodies, 3)
+        self._inertias = np.array([body.inertia for body in bodies])  # (bodies, 3, 3)
+        # Named frames: link frames (and the base), then the extra frames of 'frames:'.
+        self._named: dict[str, tuple[int, np.ndarray]] = {base: (-1, np.eye(4))}
+        for k, body_name in enumerate(self.body_names):
+            self._named[body_name] = (k, np.eye(4))
+        for frame_name, (parent, xyz, rpy) in (frames or {}).items():
+            if frame_name in self._named:
+                raise ValueError(
+                    f"frames.{frame_name}: the name is already a link's (or the base's)"
+                )
+            if parent not in self._named or parent in (frames or {}):
+                raise ValueError(
+                    f"frames.{frame_name}.parent: unknown link {parent!r}"
+                    + _did_you_mean(str(parent), self.body_names)
+                )
+            index = self._named[parent][0]
+            place = _placement(np.asarray(xyz, dtype=float), np.asarray(rpy, dtype=float))
+            self._named[frame_name] = (index, place)
         # Velocity directions used by the polarisation of T: e_i, then e_i + e_j (i < j).
         n = self.dof
         pairs = [(i, j) for i in range(n) for j in range(i + 1, n)]
@@ -502,10 +938,185 @@ class ReferenceRobot:
         self._polar_dirs = directions
         self._polar_pairs = np.array(pairs, dtype=int).reshape(-1, 2)
 
+    def _setup_dh(self, links: Sequence[Any]) -> Sequence[Link]:
+        """A DH chain: link i is body i and coordinate i."""
+        for i, link in enumerate(links):
+            if not isinstance(link, Link):
+                raise ValueError(
+                    f"links[{i}]: a DH robot takes Link rows, got {type(link).__name__}"
+                )
+            if link.joint not in _JOINTS:
+                raise ValueError(f"links[{i}].joint must be one of {_JOINTS}, got {link.joint!r}")
+        self.dof: int = len(links)
+        self.body_names: tuple[str, ...] = tuple(
+            link.name or f"link{i + 1}" for i, link in enumerate(links)
+        )
+        self.joint_names: tuple[str, ...] = tuple(
+            link.joint_name or f"joint{i + 1}" for i, link in enumerate(links)
+        )
+        self.coordinates = tuple((i, 1.0, 0.0) for i in range(len(links)))
+        self._revolute = np.array([link.joint == "revolute" for link in links])
+        # Rotor terms k_r^2 I_m (T gains 1/2 sum_i k_r,i^2 I_m,i qd_i^2) and friction.
+        self._joint_map: np.ndarray | None = None  # joint velocity = coordinate velocity
+        self._rotor = np.array([link.gear_ratio**2 * link.motor_inertia for link in links])
+        self._viscous = np.array([link.viscous for link in links])
+        self._coulomb_pos = np.array([link.coulomb_pos for link in links])
+        self._coulomb_neg = np.array([link.coulomb_neg for link in links])
+        # Constant factors Tx(a) Rx(alpha) (standard) or Rx(alpha) Tx(a) (modified).
+        self._const = []
+        for link in links:
+            tx, rx = _trans_x(np.asarray(link.a)), _rot_x(np.asarray(link.alpha))
+            self._const.append(tx @ rx if self.convention == "standard" else rx @ tx)
+        return links
+
+    def _setup_tree(
+        self, bodies: Sequence[Any], tip: str | None, lock: dict[str, float]
+    ) -> list[Body]:
+        """A tree of :class:`Body`: order, coordinates, held joints; returns the bodies in order.
+
+        Bodies are ordered depth-first from the base, children in the order given.  The
+        degrees of freedom are the movable non-mimic joints that are not held, in that order;
+        held: not on the path base -> ``tip`` (when given) or named in ``lock``.  Each body's
+        joint value is ``q_joint = m q_k + o`` (``k`` a coordinate) or a constant ``o``:
+        a held joint stays at its ``lock`` value (default 0; a held mimic joint at
+        ``m * held(master) + o``), a mimic joint composes its master's map.
+        """
+        base = self.base
+        index: dict[str, int] = {}
+        by_joint: dict[str, int] = {}
+        for i, body in enumerate(bodies):
+            if not isinstance(body, Body):
+                raise ValueError(f"links[{i}]: a frames robot takes Body entries")
+            if body.name in index or body.name == base:
+                raise ValueError(f"links[{i}]: duplicate link name {body.name!r}")
+            if body.joint_name in by_joint:
+                raise ValueError(f"links[{i}]: duplicate joint name {body.joint_name!r}")
+            if body.joint not in ("revolute", "prismatic", "fixed"):
+                raise ValueError(
+                    f"links[{i}].joint: {body.joint!r} is not revolute/prismatic/fixed"
+                )
+            index[body.name] = i
+            by_joint[body.joint_name] = i
+        children: dict[str, list[int]] = {base: [], **{b.name: [] for b in bodies}}
+        for i, body in enumerate(bodies):
+            if body.parent not in children:
+                raise ValueError(
+                    f"links[{i}].parent: unknown link {body.parent!r}"
+                    + _did_you_mean(body.parent, [base, *index])
+                )
+            children[body.parent].append(i)
+        order: list[int] = []
+        stack = list(reversed(children[base]))
+        while stack:  # depth-first, children in the order given
+            i = stack.pop()
+            order.append(i)
+            stack.extend(reversed(children[bodies[i].name]))
+        if len(order) != len(bodies):
+            lost = sorted(bodies[i].name for i in set(range(len(bodies))) - set(order))
+            raise ValueError(f"links {lost} do not hang from {base!r} (a cycle of parents)")
+        on_path: set[str] | None = None
+        if tip is not None:
+            if tip not in index:
+                raise ValueError(f"tip: unknown link {tip!r}{_did_you_mean(tip, list(index))}")
+            on_path, name = set(), tip
+            while name != base:
+                on_path.add(bodies[index[name]].joint_name)
+                name = bodies[index[name]].parent
+        for joint_name in lock:
+            if joint_name not in by_joint:
+                raise ValueError(
+                    f"lock: unknown joint {joint_name!r}{_did_you_mean(joint_name, list(by_joint))}"
+                )
+            if bodies[by_joint[joint_name]].joint == "fixed":
+                raise ValueError(f"lock: joint {joint_name!r} is fixed")
+        for i, body in enumerate(bodies):
+            if body.mimic is not None and body.joint != "fixed":
+                master = body.mimic[0]
+                if master not in by_joint:
+                    raise ValueError(
+                        f"links[{i}].mimic: unknown joint {master!r}{_did_you_mean(master, list(by_joint))}"
+                    )
+                if bodies[by_joint[master]].joint == "fixed":
+                    raise ValueError(f"links[{i}].mimic: joint {master!r} is fixed")
+
+        def held(body: Body) -> bool:
+            return body.joint_name in lock or (
+                on_path is not None and body.joint_name not in on_path
+            )
+
+        dof_bodies = [
+            i for i in order
+            if bodies[i].joint != "fixed" and bodies[i].mimic is None and not held(bodies[i])
+        ]  # fmt: skip
+        if not dof_bodies:
+            raise ValueError(
+                "the robot has no degree of freedom (every joint fixed, held or mimic)"
+            )
+        coordinate_of = {i: k for k, i in enumerate(dof_bodies)}
+
+        def held_value(i: int, seen: tuple[int, ...]) -> float:
+            body = bodies[i]
+            if body.joint_name in lock:
+                return lock[body.joint_name]
+            if body.mimic is None:
+                return 0.0
+            master = by_joint[body.mimic[0]]
+            if master in seen:
+                raise ValueError(f"mimic joints form a cycle through {body.joint_name!r}")
+            return body.mimic[1] * held_value(master, (*seen, i)) + body.mimic[2]
+
+        def coordinate(i: int, seen: tuple[int, ...] = ()) -> tuple[int, float, float]:
+            body = bodies[i]
+            if body.joint == "fixed":
+                return -1, 0.0, 0.0
+            if held(body):
+                return -1, 0.0, held_value(i, ())
+            if body.mimic is None:
+                return coordinate_of[i], 1.0, 0.0
+            master = by_joint[body.mimic[0]]
+            if master in seen or master == i:
+                raise ValueError(f"mimic joints form a cycle through {body.joint_name!r}")
+            k, mult, off = coordinate(master, (*seen, i))
+            return k, body.mimic[1] * mult, body.mimic[1] * off + body.mimic[2]
+
+        self.dof = len(dof_bodies)
+        ordered = [bodies[i] for i in order]
+        position = {i: p for p, i in enumerate(order)}
+        self.body_names = tuple(body.name for body in ordered)
+        self.joint_names = tuple(bodies[i].joint_name for i in dof_bodies)
+        #: Per body (in :attr:`body_names` order): (coordinate k or -1, multiplier, offset).
+        self.coordinates: tuple[tuple[int, float, float], ...] = tuple(coordinate(i) for i in order)
+        self._tree = [
+            (
+                -1 if body.parent == base else position[index[body.parent]],
+                _placement(body.xyz, body.rpy),
+                body.joint,
+                np.asarray(body.axis, dtype=float),
+                *coord,
+            )
+            for body, coord in zip(ordered, self.coordinates, strict=True)
+        ]
+        # Drives of the joints that move with a coordinate: joint velocity = m qd_k.
+        driven = [(b, c) for b, c in zip(ordered, self.coordinates, strict=True) if c[0] >= 0]
+        self._joint_map = np.zeros((len(driven), self.dof))
+        for row, (_, (k, mult, _)) in enumerate(driven):
+            self._joint_map[row, k] = mult
+        self._rotor = np.array([b.gear_ratio**2 * b.motor_inertia for b, _ in driven])
+        self._viscous = np.array([b.viscous for b, _ in driven])
+        self._coulomb_pos = np.array([b.coulomb_pos for b, _ in driven])
+        self._coulomb_neg = np.array([b.coulomb_neg for b, _ in driven])
+        return ordered
+
     # ---------------------------------------------------------------- parsing
     @classmethod
     def from_yaml(
-        cls, text: str, params: Mapping[str, Any] | None = None, *, strict: bool = True
+        cls,
+        text: str,
+        params: Mapping[str, Any] | None = None,
+        *,
+        strict: bool = True,
+        tip: str | None = None,
+        lock: Mapping[str, float] | None = None,
     ) -> ReferenceRobot:
         """Build a robot from the YAML description (see the module docstring).
 
@@ -532,6 +1143,41 @@ class ReferenceRobot:
         rows = data.get("links")
         if not isinstance(rows, list) or not rows:
             raise ValueError("'links' must be a non-empty list")
+        if not all(isinstance(row, Mapping) for row in rows):
+            raise ValueError("every entry of 'links' must be a mapping")
+        frame_rows = [
+            i for i, row in enumerate(rows)
+            if any(k in row for k in _FRAME_ONLY_KEYS) or row.get("joint") in ("fixed", "continuous")
+        ]  # fmt: skip
+        common = {
+            "gravity": g,
+            "name": str(data.get("name", "robot")),
+            "parameter_defaults": defaults,
+            "parameter_values": values,
+            "frames": _parse_named_frames(data.get("frames")),
+        }
+        if convention == "frames" or frame_rows:
+            if convention != "frames" and "convention" in data:
+                raise ValueError(
+                    f"convention: {convention!r}, but links {frame_rows} use the frame form "
+                    "(origin/axis/parent/mimic or joint fixed/continuous); write 'convention: "
+                    "frames' or leave it out"
+                )
+            bodies = []
+            previous = _BASE
+            for k, row in enumerate(rows):
+                bodies.append(_parse_frame_link(row, k, previous, strict, number))
+                previous = bodies[-1].name
+            tip = tip if tip is not None else data.get("tip")
+            return cls(
+                bodies,
+                "frames",
+                tip=None if tip is None else str(tip),
+                lock={**_parse_lock(data.get("lock")), **(lock or {})},
+                **common,
+            )
+        if "tip" in data or "lock" in data:
+            raise ValueError("'tip' and 'lock' need links in the frame form, not DH rows")
         links = []
         for i, row in enumerate(rows):
             what = f"links[{i}]"
@@ -540,6 +1186,10 @@ class ReferenceRobot:
             unknown = set(row) - _LINK_KEYS
             if unknown and strict:
                 raise ValueError(f"{what}: unknown keys {sorted(unknown)}")
+            _parse_limits(row.get("limits"), f"{what}.limits", strict)  # checked, not used
+            joint_name = row.get("joint_name")
+            if joint_name is not None and not isinstance(joint_name, str):
+                raise ValueError(f"{what}.joint_name must be a string, got {joint_name!r}")
             mass = number(row.get("mass", 0), f"{what}.mass")
             if mass < 0:
                 raise ValueError(f"{what}.mass must be >= 0")
@@ -569,23 +1219,55 @@ class ReferenceRobot:
                     coulomb_pos=coulomb_pos,
                     coulomb_neg=coulomb_neg,
                     name=None if link_name is None else str(link_name),
+                    joint_name=joint_name,
                 )
             )
+        return cls(links, convention=str(convention), tip=tip, lock=lock, **common)
+
+    @classmethod
+    def from_urdf(
+        cls,
+        text: str | bytes,
+        *,
+        tip: str | None = None,
+        lock: Mapping[str, float] | None = None,
+        gravity: ArrayLike = DEFAULT_GRAVITY,
+        source: str = "<urdf>",
+    ) -> ReferenceRobot:
+        """Build a robot from URDF text, read here with expat (a DOCTYPE is refused).
+
+        Only ``<link>`` (``<inertial>``: origin xyz/rpy, mass, inertia) and ``<joint>``
+        (type, parent, child, origin, axis, limit, mimic) are read; the root link is the
+        fixed base (its inertia plays no part), a link without ``<inertial>`` is massless,
+        the inertial frame's tensor is rotated into link axes (``I = R I' R^T``),
+        ``continuous`` is revolute and ``<mimic>`` on a fixed joint is ignored.
+        """
+        name, root, bodies = _urdf_bodies(_read_xml(text, source), source)
         return cls(
-            links,
-            convention=str(convention),
-            gravity=g,
-            name=str(data.get("name", "robot")),
-            parameter_defaults=defaults,
-            parameter_values=values,
+            bodies, "frames", gravity=gravity, name=name, tip=tip, lock=dict(lock or {}), base=root
         )
 
     @classmethod
     def from_file(
-        cls, path: str | Path, params: Mapping[str, Any] | None = None, *, strict: bool = True
+        cls,
+        path: str | Path,
+        params: Mapping[str, Any] | None = None,
+        *,
+        strict: bool = True,
+        tip: str | None = None,
+        lock: Mapping[str, float] | None = None,
     ) -> ReferenceRobot:
-        """Build a robot from a YAML file (``params`` as in :meth:`from_yaml`)."""
-        return cls.from_yaml(Path(path).read_text(encoding="utf-8"), params, strict=strict)
+        """Build a robot from a YAML or URDF file (URDF: ``.urdf`` or text starting with ``<``).
+
+        ``params`` as in :meth:`from_yaml`; ``tip`` and ``lock`` choose the degrees of freedom
+        (they override the YAML file's own ``tip:`` and add to its ``lock:``).
+        """
+        text = Path(path).read_text(encoding="utf-8")
+        if Path(path).suffix.lower() == ".urdf" or text.lstrip().startswith("<"):
+            if params:
+                raise ValueError("a URDF has no runtime parameters")
+            return cls.from_urdf(text, tip=tip, lock=lock, source=str(path))
+        return cls.from_yaml(text, params, strict=strict, tip=tip, lock=lock)
 
     # ------------------------------------------------------- batched kernels
     def _vec(self, x: ArrayLike, what: str) -> np.ndarray:
@@ -597,6 +1279,24 @@ class ReferenceRobot:
         return arr
 
     def _frames_batch(self, q: np.ndarray) -> np.ndarray:
+        """T_0b of every body for q of shape (N, n), real or complex -> (N, bodies, 4, 4)."""
+        if self.convention == "frames":
+            return self._tree_frames_batch(q)
+        return self._dh_frames_batch(q)
+
+    def _tree_frames_batch(self, q: np.ndarray) -> np.ndarray:
+        """``T_0b = T_0(parent) T(xyz) R(rpy) M(axis, m q_k + o)`` over the bodies in order."""
+        dtype = np.result_type(q, np.float64)
+        frames = np.empty((len(q), len(self._tree), 4, 4), dtype=dtype)
+        for b, (parent, place, kind, axis, k, mult, off) in enumerate(self._tree):
+            local = np.broadcast_to(place, (len(q), 4, 4))
+            if kind != "fixed":
+                value = mult * q[:, k] + off if k >= 0 else np.full(len(q), off, dtype=dtype)
+                local = place @ _axis_motion(kind, axis, value)
+            frames[:, b] = local if parent < 0 else frames[:, parent] @ local
+        return frames
+
+    def _dh_frames_batch(self, q: np.ndarray) -> np.ndarray:
         """T_0i for q of shape (N, n), real or complex -> (N, n, 4, 4).
 
         ``A_i = Rz(theta + q) Tz(d) [Tx(a) Rx(alpha)]`` (standard) or
@@ -641,7 +1341,8 @@ class ReferenceRobot:
         inertia_world = rot @ self._inertias @ np.swapaxes(rot, -1, -2)  # R I R^T
         translational = 0.5 * np.einsum("l,bli,bli->b", self._masses, v, v)
         rotational = 0.5 * np.einsum("bli,blij,blj->b", omega, inertia_world, omega)
-        rotors = 0.5 * np.einsum("l,bl,bl->b", self._rotor, qd, qd)
+        joint_qd = qd if self._joint_map is None else qd @ self._joint_map.T
+        rotors = 0.5 * np.einsum("l,bl,bl->b", self._rotor, joint_qd, joint_qd)
         return translational + rotational + rotors
 
     def _potential_batch(self, q: np.ndarray) -> np.ndarray:
@@ -675,6 +1376,67 @@ class ReferenceRobot:
         """COM positions p_ci = T_0i [r_i; 1] in the base frame."""
         p = self._com_batch(self._frames_batch(self._vec(q, "q")[None, :]))[0]
         return [row.copy() for row in p]
+
+    # ------------------------------------------------------------ named frames
+    @property
+    def frame_names(self) -> tuple[str, ...]:
+        """Every name :meth:`frame_pose` takes: the base, the links, then ``frames:``."""
+        return tuple(self._named)
+
+    def _pose_batch(self, name: str, q: np.ndarray) -> np.ndarray:
+        """Pose of frame ``name`` for rows of q (N, n), real or complex -> (N, 4, 4)."""
+        if name not in self._named:
+            raise ValueError(f"unknown frame {name!r}{_did_you_mean(name, list(self._named))}")
+        body, place = self._named[name]
+        if body < 0:
+            return np.broadcast_to(place.astype(np.result_type(q, np.float64)), (len(q), 4, 4))
+        return self._frames_batch(q)[:, body] @ place
+
+    def _twist_batch(self, name: str, q: np.ndarray, qd: np.ndarray) -> np.ndarray:
+        """[v; w] of frame ``name`` for rows of q, qd (N, n) -> (N, 6), by the complex step.
+
+        ``T(q + i h qd)``: ``v = Im p / h`` (the origin's velocity), ``w = vee(Rdot R^T)``
+        with ``Rdot = Im R / h``; exact to rounding.
+        """
+        h = COMPLEX_STEP
+        pose = self._pose_batch(name, q + 1j * h * qd)
+        rot = pose[:, :3, :3].real
+        omega = _vee((pose[:, :3, :3].imag / h) @ np.swapaxes(rot, -1, -2))
+        return np.concatenate([pose[:, :3, 3].imag / h, omega], axis=1)
+
+    def frame_pose(self, name: str, q: ArrayLike) -> np.ndarray:
+        """4x4 pose in the base frame of a link frame (``link1..`` for DH rows, else the
+        link's name), the base, or a frame of ``frames:`` (``T_0(parent) T(xyz) R(rpy)``)."""
+        return self._pose_batch(name, self._vec(q, "q")[None, :])[0].copy()
+
+    def frame_jacobian(self, name: str, q: ArrayLike) -> np.ndarray:
+        """6xn geometric Jacobian J, rows [v; w] of the frame origin in base axes.
+
+        Column k is the twist for qd = e_k (:meth:`_twist_batch`): the complex-step
+        derivative of the pose, not a z x r formula.
+        """
+        q = self._vec(q, "q")
+        n = self.dof
+        return self._twist_batch(name, np.tile(q, (n, 1)), np.eye(n)).T.copy()
+
+    def frame_jacobian_local(self, name: str, q: ArrayLike) -> np.ndarray:
+        """The Jacobian in the frame's own axes: ``blockdiag(R^T, R^T) J``."""
+        rot = self.frame_pose(name, q)[:3, :3]
+        jac = self.frame_jacobian(name, q)
+        return np.vstack([rot.T @ jac[:3], rot.T @ jac[3:]])
+
+    def frame_jdot_qd(self, name: str, q: ArrayLike, qd: ArrayLike) -> np.ndarray:
+        """Jdot qd: [a; alpha], the origin's classical acceleration and the angular
+        acceleration at qdd = 0, i.e. d/dt (J(q + t qd) qd) at t = 0, by the fourth-order
+        stencil in t (step FD_STEP / |qd|_inf) on complex-step twists."""
+        q, qd = self._vec(q, "q"), self._vec(qd, "qd")
+        speed = float(np.max(np.abs(qd)))
+        if speed == 0.0:
+            return np.zeros(6)
+        tau = FD_STEP / speed
+        points = q + np.outer(_FD_OFFSETS * tau, qd)
+        twists = self._twist_batch(name, points, np.tile(qd, (len(points), 1)))
+        return _FD_WEIGHTS @ twists / tau
 
     # -------------------------------------------------------------- energies
     def kinetic_energy(self, q: ArrayLike, qd: ArrayLike) -> float:
@@ -750,6 +1512,12 @@ class ReferenceRobot:
     def friction(self, qd: ArrayLike) -> np.ndarray:
         """tau_f,i = F_v qd_i + F_c+ (qd_i > 0), F_v qd_i - F_c- (qd_i < 0), 0 (qd_i == 0)."""
         qd = self._vec(qd, "qd")
+        if self._joint_map is not None:  # joint j at v_j = m_j qd_k: virtual work gives m_j tau_f,j
+            v = self._joint_map @ qd
+            return self._joint_map.T @ self._joint_friction(v)
+        return self._joint_friction(qd)
+
+    def _joint_friction(self, qd: np.ndarray) -> np.ndarray:
         coulomb = np.where(qd > 0, self._coulomb_pos, np.where(qd < 0, -self._coulomb_neg, 0.0))
         return np.where(qd == 0, 0.0, self._viscous * qd + coulomb)
 
