@@ -1108,3 +1108,859 @@ def test_random_robot_yaml_flags() -> None:
         assert explicit == default
         assert not {"motor", "friction", "parameters"} & set(used_names(yaml.safe_load(default)))
         assert "parameters" not in yaml.safe_load(default)
+
+
+# ---------------------------------------------------------------------------
+# Trees and joint frames (the YAML frame form and URDF)
+# ---------------------------------------------------------------------------
+
+ROBOTS_DIR = Path(__file__).resolve().parent.parent / "robots"
+
+
+def ry(angle: float) -> np.ndarray:
+    c, s = math.cos(angle), math.sin(angle)
+    return np.array([[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]])
+
+
+def rpy_matrix(rpy: Any) -> np.ndarray:
+    """URDF's R(rpy) = Rz(yaw) Ry(pitch) Rx(roll) (test-side)."""
+    return rz(rpy[2]) @ ry(rpy[1]) @ rx(rpy[0])
+
+
+def rpy_of(rot: np.ndarray) -> list[float]:
+    """Angles with rpy_matrix(rpy_of(R)) = R (test-side; |pitch| < pi/2 assumed)."""
+    return [
+        math.atan2(rot[2, 1], rot[2, 2]),
+        math.asin(max(-1.0, min(1.0, -rot[2, 0]))),
+        math.atan2(rot[1, 0], rot[0, 0]),
+    ]
+
+
+def axis_rotation(axis: Any, angle: float) -> np.ndarray:
+    """Rotation by ``angle`` about the unit ``axis`` (Rodrigues, test-side)."""
+    u = np.asarray(axis, dtype=float)
+    k = np.array([[0, -u[2], u[1]], [u[2], 0, -u[0]], [-u[1], u[0], 0]])
+    return np.eye(3) + math.sin(angle) * k + (1 - math.cos(angle)) * k @ k
+
+
+def inertia_matrix(spec: dict[str, Any]) -> np.ndarray:
+    g = {k: parse_number(spec.get(k, 0)) for k in ("ixx", "iyy", "izz", "ixy", "ixz", "iyz")}
+    return np.array(
+        [
+            [g["ixx"], g["ixy"], g["ixz"]],
+            [g["ixy"], g["iyy"], g["iyz"]],
+            [g["ixz"], g["iyz"], g["izz"]],
+        ]
+    )
+
+
+def inertia_dict(matrix: np.ndarray) -> dict[str, float]:
+    return {
+        "ixx": float(matrix[0, 0]), "iyy": float(matrix[1, 1]), "izz": float(matrix[2, 2]),
+        "ixy": float(matrix[0, 1]), "ixz": float(matrix[0, 2]), "iyz": float(matrix[1, 2]),
+    }  # fmt: skip
+
+
+def dh_to_frames(path: Path) -> dict[str, Any]:
+    """The DH robot file at ``path`` rewritten by hand in the frame form (test-side).
+
+    Modified rows (Craig): A_i = Rx(alpha) Tx(a) Rz(theta) Tz(d) Rz(q) (Rz(q) and Tz(d) commute),
+    so the joint origin is xyz = Rx(alpha) [a, 0, d], R = Rx(alpha) Rz(theta) about axis z, and
+    the link frame is the DH frame (com and inertia unchanged).
+    Standard rows: A_i = Rz(theta_i) Rz(q_i) [Tz(d_i) Tx(a_i) Rx(alpha_i)]: the body frame J_i
+    sits on joint i, placed by the previous row's Tz(d) Tx(a) Rx(alpha) followed by Rz(theta_i);
+    the DH frame i is J_i [Tz(d_i) Tx(a_i) Rx(alpha_i)] (named frame ``dh<i>``) and the com and
+    inertia move into J_i: r' = [a_i, 0, d_i] + Rx(alpha_i) r, I' = Rx(alpha_i) I Rx(alpha_i)^T.
+    """
+    data = yaml.safe_load(path.read_text(encoding="utf-8"))
+    standard = data.get("convention", "standard") == "standard"
+    rows = data["links"]
+    dh = [[parse_number(row.get(k, 0)) for k in ("a", "alpha", "d", "theta")] for row in rows]
+    links, frames = [], {}
+    for i, (row, (a, alpha, d, theta)) in enumerate(zip(rows, dh)):
+        entry = {k: v for k, v in row.items() if k not in ("a", "alpha", "d", "theta")}
+        com = np.array([parse_number(x) for x in row.get("com", [0, 0, 0])])
+        inertia = inertia_matrix(row.get("inertia", {}))
+        if standard:
+            a_prev, alpha_prev, d_prev, _ = dh[i - 1] if i else (0.0, 0.0, 0.0, 0.0)
+            xyz = [a_prev, 0.0, d_prev]
+            rpy = rpy_of(rx(alpha_prev) @ rz(theta))
+            entry["com"] = [float(x) for x in np.array([a, 0.0, d]) + rx(alpha) @ com]
+            entry["inertia"] = inertia_dict(rx(alpha) @ inertia @ rx(alpha).T)
+            frames[f"dh{i + 1}"] = {
+                "parent": f"link{i + 1}",
+                "xyz": [a, 0.0, d],
+                "rpy": [alpha, 0, 0],
+            }
+        else:
+            xyz = [a, -d * math.sin(alpha), d * math.cos(alpha)]
+            rpy = rpy_of(rx(alpha) @ rz(theta))
+        entry["origin"] = {"xyz": [float(x) for x in xyz], "rpy": [float(x) for x in rpy]}
+        entry["axis"] = [0, 0, 1]
+        links.append(entry)
+    out = {k: v for k, v in data.items() if k not in ("links", "convention")}
+    out["convention"] = "frames"
+    if frames:
+        out["frames"] = frames
+    out["links"] = links
+    return out
+
+
+def compare_dynamics(
+    actual: ReferenceRobot,
+    expected: ReferenceRobot,
+    rng: np.random.Generator,
+    tol: float = 1e-12,
+    states: int = 3,
+) -> float:
+    """Largest scaled error of B, G, C, c, tau, friction, T, U over random states."""
+    worst = 0.0
+    n = expected.dof
+    for _ in range(states):
+        q, qd, qdd = rng.uniform(-np.pi, np.pi, n), rng.uniform(-2, 2, n), rng.uniform(-3, 3, n)
+        B = expected.mass_matrix(q)
+        nb, nqd = np.linalg.norm(B), np.linalg.norm(qd)
+        g_scale = max(float(np.linalg.norm(expected.gravity(q))), 1e-300)
+        tau = expected.inverse_dynamics(q, qd, qdd)
+        errors = [
+            err(actual.mass_matrix(q), B, nb),
+            err(actual.gravity(q), expected.gravity(q), g_scale),
+            err(actual.coriolis_matrix(q, qd), expected.coriolis_matrix(q, qd), nb * nqd),
+            err(actual.coriolis_vector(q, qd), expected.coriolis_vector(q, qd), nb * nqd**2),
+            err(actual.inverse_dynamics(q, qd, qdd), tau, np.linalg.norm(tau)),
+            err(
+                actual.friction(qd),
+                expected.friction(qd),
+                1.0 + np.linalg.norm(expected.friction(qd)),
+            ),
+            abs(actual.kinetic_energy(q, qd) - expected.kinetic_energy(q, qd)) / (nb * nqd**2),
+            abs(actual.potential_energy(q) - expected.potential_energy(q)) / (1.0 + g_scale),
+        ]
+        worst = max(worst, *errors)
+    return worst
+
+
+@pytest.mark.parametrize("robot", ["puma560", "panda", "stanford", "scara"])
+def test_frame_form_equals_the_dh_robot(robot: str) -> None:
+    """A DH robot translated by hand into origin/rpy/axis gives the same dynamics to 1e-12."""
+    path = ROBOTS_DIR / f"{robot}.yaml"
+    dh = ReferenceRobot.from_file(path)
+    data = dh_to_frames(path)
+    frames = ReferenceRobot.from_yaml(yaml.safe_dump(data))
+    assert frames.convention == "frames" and frames.dof == dh.dof
+    assert frames.joint_names == dh.joint_names and frames.body_names == dh.body_names
+    rng = np.random.default_rng(len(robot))
+    assert compare_dynamics(frames, dh, rng) <= 1e-12
+    # The link frames are the same frames (named dh<i> where the body frame is on the joint).
+    q = rng.uniform(-np.pi, np.pi, dh.dof)
+    for i in range(dh.dof):
+        name = f"dh{i + 1}" if "frames" in data else f"link{i + 1}"
+        assert err(frames.frame_pose(name, q), dh.frame_pose(f"link{i + 1}", q), 1.0) <= 1e-14
+        jac = dh.frame_jacobian(f"link{i + 1}", q)
+        assert err(frames.frame_jacobian(name, q), jac, np.linalg.norm(jac)) <= 1e-13
+    # Negative control: 1e-6 rad more roll at one joint is visible in B and G.
+    data["links"][2]["origin"]["rpy"][0] += 1e-6
+    wrong = ReferenceRobot.from_yaml(yaml.safe_dump(data))
+    assert compare_dynamics(wrong, dh, rng, states=1) > 1e-9
+
+
+def prefixed(data: dict[str, Any], prefix: str, mount: dict[str, Any]) -> list[dict[str, Any]]:
+    """The links of a frame-form robot renamed ``prefix + name``; its first joint at ``mount``."""
+    links = []
+    for k, row in enumerate(data["links"]):
+        entry = dict(row)
+        entry["name"] = prefix + row.get("name", f"link{k + 1}")
+        entry["joint_name"] = prefix + row.get("joint_name", f"joint{k + 1}")
+        parent = row.get(
+            "parent", "base" if k == 0 else data["links"][k - 1].get("name", f"link{k}")
+        )
+        entry["parent"] = "base" if parent == "base" else prefix + parent
+        links.append(entry)
+    first = links[0]["origin"]
+    rot = rpy_matrix(mount["rpy"]) @ rpy_matrix(first["rpy"])
+    shift = np.array(mount["xyz"]) + rpy_matrix(mount["rpy"]) @ np.array(first["xyz"])
+    links[0] = dict(links[0], origin={"xyz": [float(x) for x in shift], "rpy": rpy_of(rot)})
+    return links
+
+
+def test_two_arms_on_one_base_are_block_diagonal() -> None:
+    arm = dh_to_frames(ROBOTS_DIR / "puma560.yaml")
+    arm.pop("frames")
+    mounts = {
+        "left_": {"xyz": [0.0, 0.6, 0.0], "rpy": [0.0, 0.0, 0.0]},
+        "right_": {"xyz": [0.1, -0.6, 0.2], "rpy": [0.4, -0.3, 1.1]},
+    }
+    singles = {
+        p: ReferenceRobot.from_yaml(yaml.safe_dump(dict(arm, links=prefixed(arm, p, m))))
+        for p, m in mounts.items()
+    }
+    both = ReferenceRobot.from_yaml(
+        yaml.safe_dump(dict(arm, links=[*prefixed(arm, "left_", mounts["left_"]),
+                                        *prefixed(arm, "right_", mounts["right_"])]))
+    )  # fmt: skip
+    n = 6
+    assert both.dof == 2 * n
+    assert both.joint_names == singles["left_"].joint_names + singles["right_"].joint_names
+    rng = np.random.default_rng(8)
+    for _ in range(3):
+        q, qd, qdd = (
+            rng.uniform(-np.pi, np.pi, 2 * n),
+            rng.uniform(-2, 2, 2 * n),
+            rng.uniform(-3, 3, 2 * n),
+        )
+        B, G, C = both.mass_matrix(q), both.gravity(q), both.coriolis_matrix(q, qd)
+        tau = both.inverse_dynamics(q, qd, qdd)
+        nb = np.linalg.norm(B)
+        assert err(B[:n, n:], 0.0, nb) <= 1e-14 and err(C[:n, n:], 0.0, nb) <= 1e-9
+        for k, single in enumerate(singles.values()):
+            s = slice(k * n, (k + 1) * n)
+            assert err(B[s, s], single.mass_matrix(q[s]), nb) <= 1e-13
+            assert err(G[s], single.gravity(q[s]), np.linalg.norm(G)) <= 1e-13
+            assert (
+                err(C[s, s], single.coriolis_matrix(q[s], qd[s]), nb * np.linalg.norm(qd)) <= 1e-9
+            )
+            t_single = single.inverse_dynamics(q[s], qd[s], qdd[s])
+            assert err(tau[s], t_single, np.linalg.norm(tau)) <= 1e-9
+        # Negative control: the right arm's mount turns gravity, so its G is not the left arm's.
+        assert err(G[n:], singles["left_"].gravity(q[n:]), np.linalg.norm(G)) > 1e-3
+
+
+def dfs_order(links: list[dict[str, Any]]) -> list[dict[str, Any]]:
+    """The entries depth-first from the base, children in list order (test-side)."""
+    out: list[dict[str, Any]] = []
+
+    def visit(parent: str) -> None:
+        for entry in links:
+            if entry["parent"] == parent:
+                out.append(entry)
+                visit(entry["name"])
+
+    visit("base")
+    return out
+
+
+def fold_fixed_links(data: dict[str, Any]) -> dict[str, Any]:
+    """Every fixed link's mass folded into its parent by hand (numpy), its children moved up.
+
+    Parent p (m_p, c_p, I_p) and fixed child f placed at (R, t): c_f' = R c_f + t,
+    I_f' = R I_f R^T, m = m_p + m_f, c = (m_p c_p + m_f c_f') / m,
+    I = I_p + m_p S(c_p - c) + I_f' + m_f S(c_f' - c), S(d) = |d|^2 1 - d d^T.
+    A child of f gets the origin T(t) R · T(xyz) R(rpy).  On the base, f's mass drops out.
+    """
+    named = [{"joint_name": f"joint{k + 1}", **e} for k, e in enumerate(data["links"])]
+    links = [dict(e) for e in dfs_order(named)]
+
+    def shift(d: np.ndarray) -> np.ndarray:
+        return d @ d * np.eye(3) - np.outer(d, d)
+
+    while any(e["joint"] == "fixed" for e in links):
+        f = next(e for e in links if e["joint"] == "fixed")
+        rot, t = rpy_matrix(f["origin"]["rpy"]), np.array(f["origin"]["xyz"])
+        if f["parent"] != "base":
+            p = next(e for e in links if e["name"] == f["parent"])
+            m_p, c_p, i_p = p["mass"], np.array(p["com"]), inertia_matrix(p["inertia"])
+            m_f, c_f = f["mass"], rot @ np.array(f["com"]) + t
+            i_f = rot @ inertia_matrix(f["inertia"]) @ rot.T
+            m = m_p + m_f
+            c = (m_p * c_p + m_f * c_f) / m
+            p["mass"], p["com"] = m, [float(x) for x in c]
+            p["inertia"] = inertia_dict(i_p + m_p * shift(c_p - c) + i_f + m_f * shift(c_f - c))
+        for child in links:
+            if child["parent"] == f["name"]:
+                c_rot = rpy_matrix(child["origin"]["rpy"])
+                child["parent"] = f["parent"]
+                child["origin"] = {
+                    "xyz": [float(x) for x in rot @ np.array(child["origin"]["xyz"]) + t],
+                    "rpy": rpy_of(rot @ c_rot),
+                }
+        links.remove(f)
+    return dict(data, links=links)
+
+
+def random_trees_with_fixed_links_on_moving_links(count: int) -> list[int]:
+    """Seeds whose random tree (4 DOF, 2 fixed links) hangs both fixed links on revolute ones
+    (so that their rotational inertia matters to B)."""
+    seeds = []
+    for seed in range(100):
+        data = random_robot_dict(np.random.default_rng(seed), 4, "frames", fixed=2)
+        joint = {e["name"]: e["joint"] for e in data["links"]}
+        if all(
+            joint.get(e["parent"]) == "revolute" for e in data["links"] if e["joint"] == "fixed"
+        ):
+            seeds.append(seed)
+    return seeds[:count]
+
+
+@pytest.mark.parametrize("seed", random_trees_with_fixed_links_on_moving_links(3))
+def test_fixed_joint_mass_equals_the_mass_folded_into_the_parent(seed: int) -> None:
+    data = random_robot_dict(np.random.default_rng(seed), 4, "frames", fixed=2)
+    assert sum(e["joint"] == "fixed" for e in data["links"]) == 2
+    tree = ReferenceRobot.from_yaml(yaml.safe_dump(data))
+    folded_data = fold_fixed_links(data)
+    folded = ReferenceRobot.from_yaml(yaml.safe_dump(folded_data))
+    assert len(tree.body_names) == 6 and len(folded.body_names) == 4
+    assert tree.joint_names == folded.joint_names
+    assert compare_dynamics(folded, tree, np.random.default_rng(seed)) <= 1e-9
+    # Negative controls: folding without the parallel-axis terms, or dropping the fixed mass.
+    naive = [dict(e) for e in folded_data["links"]]
+    original = {e["name"]: e for e in data["links"]}
+    for entry in naive:  # each parent keeps its own tensor: no fixed tensor, no shifts
+        entry["inertia"] = original[entry["name"]]["inertia"]
+    q = np.linspace(-1, 1, 4)
+    B = tree.mass_matrix(q)
+    no_shift = ReferenceRobot.from_yaml(yaml.safe_dump(dict(folded_data, links=naive)))
+    assert err(no_shift.mass_matrix(q), B, np.linalg.norm(B)) > 1e-3
+    light = dict(
+        data, links=[dict(e, mass=0.0) if e["joint"] == "fixed" else e for e in data["links"]]
+    )
+    assert (
+        err(ReferenceRobot.from_yaml(yaml.safe_dump(light)).mass_matrix(q), B, np.linalg.norm(B))
+        > 1e-3
+    )
+
+
+def mimic_map(reduced: ReferenceRobot, full: ReferenceRobot, mimic: dict[str, Any], joint: str):
+    """(G, o) with q_full = G q_reduced + o for the mimic joint ``joint`` released in ``full``."""
+    G = np.zeros((full.dof, reduced.dof))
+    o = np.zeros(full.dof)
+    for row, name in enumerate(full.joint_names):
+        if name == joint:
+            G[row, reduced.joint_names.index(mimic["joint"])] = mimic["multiplier"]
+            o[row] = mimic["offset"]
+        else:
+            G[row, reduced.joint_names.index(name)] = 1.0
+    return G, o
+
+
+@pytest.mark.parametrize("seed", [0, 3, 4])
+def test_mimic_joint_gives_the_reduced_dynamics(seed: int) -> None:
+    """B_r = G^T B G, tau_r = G^T tau(Gq + o, G qd, G qdd), C_r = G^T C G; C_r qd = c_r; skew."""
+    data = random_robot_dict(
+        np.random.default_rng(seed), 3, "frames", mimic=True, motors=True, friction=True
+    )
+    (entry,) = [e for e in data["links"] if "mimic" in e]
+    k = data["links"].index(entry)
+    entry["motor"] = {"inertia": 3e-4, "gear_ratio": -20.0}  # the mimic joint's drive counts too
+    entry["friction"] = {"viscous": 0.7, "coulomb": [0.3, 0.2]}
+    reduced = ReferenceRobot.from_yaml(yaml.safe_dump(data))
+    free = {x: v for x, v in entry.items() if x != "mimic"}
+    released = dict(data, links=[*data["links"][:k], free, *data["links"][k + 1 :]])
+    full = ReferenceRobot.from_yaml(yaml.safe_dump(released))
+    assert reduced.dof == 3 and full.dof == 4
+    G, o = mimic_map(reduced, full, entry["mimic"], f"joint{k + 1}")
+    rng = np.random.default_rng(seed)
+    for _ in range(3):
+        q, qd, qdd = rng.uniform(-np.pi, np.pi, 3), rng.uniform(-2, 2, 3), rng.uniform(-3, 3, 3)
+        qf, qdf, qddf = G @ q + o, G @ qd, G @ qdd
+        B = reduced.mass_matrix(q)
+        nb, nqd = np.linalg.norm(B), np.linalg.norm(qd)
+        assert err(B, G.T @ full.mass_matrix(qf) @ G, nb) <= 1e-13
+        assert (
+            err(reduced.gravity(q), G.T @ full.gravity(qf), np.linalg.norm(full.gravity(qf)))
+            <= 1e-13
+        )
+        C = reduced.coriolis_matrix(q, qd)
+        assert err(C, G.T @ full.coriolis_matrix(qf, qdf) @ G, nb * nqd) <= 1e-9
+        c = reduced.coriolis_vector(q, qd)
+        assert err(c, G.T @ full.coriolis_vector(qf, qdf), nb * nqd**2) <= 1e-9
+        assert err(c, C @ qd, nb * nqd**2) <= 1e-9
+        tau = reduced.inverse_dynamics(q, qd, qdd)
+        assert err(tau, G.T @ full.inverse_dynamics(qf, qdf, qddf), np.linalg.norm(tau)) <= 1e-9
+        assert err(reduced.friction(qd), G.T @ full.friction(qdf), 1.0) <= 1e-14
+        N = fd_along(reduced.mass_matrix, q, qd) - 2 * C
+        assert err(N + N.T, 0.0, nb * nqd) <= 1e-9
+        assert reduced.kinetic_energy(q, qd) == pytest.approx(
+            full.kinetic_energy(qf, qdf), rel=1e-13
+        )
+        # Negative control: the mimic body's coupling is not the full B's sub-block.
+        keep = [full.joint_names.index(name) for name in reduced.joint_names]
+        assert err(full.mass_matrix(qf)[np.ix_(keep, keep)], B, nb) > 1e-4
+
+
+TIP_TREE = """
+name: tip_tree
+convention: frames
+gravity: [0.5, -1.0, -9.7]
+links:
+  - {name: a1, joint_name: ja1, parent: base, axis: [0, 0, 1], origin: {xyz: [0, 0, 0.3]},
+     mass: 3, com: [0.1, 0, 0.05], inertia: {ixx: 0.02, iyy: 0.03, izz: 0.025}}
+  - {name: b1, joint_name: jb1, parent: a1, axis: [0.6, 0, 0.8],
+     origin: {xyz: [0.2, -0.4, 0.1], rpy: [0.3, 0.2, -0.5]},
+     mass: 2, com: [0.0, 0.2, 0.1], inertia: {ixx: 0.01, iyy: 0.02, izz: 0.015, ixy: 0.002}}
+  - {name: a2, joint_name: ja2, parent: a1, joint: prismatic, axis: [0, 1, 0],
+     origin: {xyz: [0.3, 0, 0.1], rpy: [1.0, 0, 0]},
+     mass: 1.5, com: [0, 0.1, 0], inertia: {ixx: 0.01, iyy: 0.01, izz: 0.01}}
+  - {name: b2, joint_name: jb2, parent: b1, joint: prismatic, axis: [1, 0, 0],
+     origin: {xyz: [0.1, 0.1, 0.1], rpy: [0, 0.4, 0]},
+     mimic: {joint: jb1, multiplier: 0.5, offset: 0.05},
+     mass: 1.0, com: [0.05, 0, 0], inertia: {ixx: 0.004, iyy: 0.005, izz: 0.006}}
+  - {name: a3, joint_name: ja3, parent: a2, axis: [1, 0, 0], origin: {xyz: [0, 0.2, 0.3], rpy: [0, -0.7, 0.2]},
+     mass: 1.2, com: [0, 0, 0.1], inertia: {ixx: 0.008, iyy: 0.007, izz: 0.003, iyz: 0.001}}
+  - {name: b3, joint_name: jb3, parent: b2, joint: continuous, axis: [0, 1, 0], origin: {xyz: [0.1, 0, 0]},
+     mass: 0.5, com: [0, 0, 0.02], inertia: {ixx: 0.002, iyy: 0.002, izz: 0.001}}
+"""
+
+
+def freeze(data: dict[str, Any], values: dict[str, float]) -> dict[str, Any]:
+    """Joints named in ``values`` made fixed at that value (test-side): the rotation or
+    translation M(axis, v) moved into the origin, T(xyz) R(rpy) M = T(xyz') R(rpy')."""
+    links = []
+    for entry in data["links"]:
+        entry = dict(entry)
+        if entry["joint_name"] in values:
+            value = values[entry["joint_name"]]
+            axis = np.array(entry["axis"], dtype=float) / np.linalg.norm(entry["axis"])
+            origin = entry.get("origin", {})
+            xyz, rot = (
+                np.array(origin.get("xyz", [0, 0, 0]), dtype=float),
+                rpy_matrix(origin.get("rpy", [0, 0, 0])),
+            )
+            if entry.get("joint") == "prismatic":
+                xyz = xyz + rot @ axis * value
+            else:
+                rot = rot @ axis_rotation(axis, value)
+            entry["origin"] = {"xyz": [float(x) for x in xyz], "rpy": rpy_of(rot)}
+            entry["joint"] = "fixed"
+            entry.pop("mimic", None)
+        links.append(entry)
+    return dict(data, links=links)
+
+
+def test_tip_and_lock_hold_joints_whose_bodies_still_count() -> None:
+    data = yaml.safe_load(TIP_TREE)
+    whole = ReferenceRobot.from_yaml(TIP_TREE)
+    assert whole.joint_names == ("ja1", "jb1", "jb3", "ja2", "ja3")  # depth-first, file order
+    assert whole.body_names == ("a1", "b1", "b2", "b3", "a2", "a3")
+    # tip a3, jb1 locked at 0.3: jb2 (its mimic) held at 0.5 * 0.3 + 0.05, jb3 at 0.
+    text = TIP_TREE + "tip: a3\nlock: {jb1: 0.3}\n"
+    chain = ReferenceRobot.from_yaml(text)
+    assert chain.joint_names == ("ja1", "ja2", "ja3")
+    fixed = ReferenceRobot.from_yaml(
+        yaml.safe_dump(freeze(data, {"jb1": 0.3, "jb2": 0.2, "jb3": 0.0}))
+    )
+    rng = np.random.default_rng(4)
+    assert compare_dynamics(chain, fixed, rng) <= 1e-12
+    # The same through the keyword arguments, and a lock on the path makes that joint held too.
+    assert (
+        compare_dynamics(
+            ReferenceRobot.from_yaml(TIP_TREE, tip="a3", lock={"jb1": 0.3}), chain, rng
+        )
+        <= 1e-15
+    )
+    held = ReferenceRobot.from_yaml(TIP_TREE, tip="a3", lock={"ja2": -0.25})
+    assert held.joint_names == ("ja1", "ja3")
+    fixed2 = ReferenceRobot.from_yaml(
+        yaml.safe_dump(freeze(data, {"ja2": -0.25, "jb1": 0, "jb2": 0.05, "jb3": 0}))
+    )
+    assert compare_dynamics(held, fixed2, rng) <= 1e-12
+    # Negative controls: the held bodies' mass matters; the lock value matters.
+    light = dict(
+        data, links=[dict(e, mass=0) if e["name"].startswith("b") else e for e in data["links"]]
+    )
+    massless = ReferenceRobot.from_yaml(yaml.safe_dump(light) + "tip: a3\nlock: {jb1: 0.3}\n")
+    q = np.array([0.2, 0.1, -0.4])
+    assert err(massless.gravity(q), chain.gravity(q), np.linalg.norm(chain.gravity(q))) > 1e-3
+    other = ReferenceRobot.from_yaml(TIP_TREE, tip="a3", lock={"jb1": 0.31})
+    assert err(other.gravity(q), chain.gravity(q), np.linalg.norm(chain.gravity(q))) > 1e-5
+
+
+TWIN_URDF = """<?xml version="1.0"?>
+<!-- xacro leftovers in a comment are harmless: ${pi} -->
+<robot name="twin" xmlns:xacro="http://www.ros.org/wiki/xacro">
+  <link name="world">
+    <inertial><mass value="100"/><inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="1"/></inertial>
+  </link>
+  <link name="l1">
+    <visual><geometry><box size="1 1 1"/></geometry></visual>
+    <inertial>
+      <origin xyz="0.05 -0.02 0.1" rpy="0.3 -0.2 0.9"/>
+      <mass value="2.5"/>
+      <inertia ixx="0.03" ixy="0.001" ixz="-0.002" iyy="0.025" iyz="0.003" izz="0.02"/>
+    </inertial>
+  </link>
+  <link name="l2">
+    <inertial>
+      <origin xyz="0 0.1 0" rpy="0 0 0"/>
+      <mass value="1.5"/>
+      <inertia ixx="0.01" ixy="0" ixz="0" iyy="0.012" iyz="0" izz="0.008"/>
+    </inertial>
+  </link>
+  <link name="flange">
+    <inertial>
+      <origin xyz="0.02 0 0.01" rpy="1.5708 0 0"/>
+      <mass value="0.4"/>
+      <inertia ixx="0.001" ixy="0" ixz="0" iyy="0.002" iyz="0" izz="0.0015"/>
+    </inertial>
+  </link>
+  <link name="l3">
+    <inertial>
+      <origin xyz="0 0 0.08"/>
+      <mass value="0.9"/>
+      <inertia ixx="0.004" ixy="0" ixz="0" iyy="0.004" iyz="0" izz="0.001"/>
+    </inertial>
+  </link>
+  <link name="finger">
+    <inertial>
+      <mass value="0.1"/>
+      <inertia ixx="1e-4" ixy="0" ixz="0" iyy="1e-4" iyz="0" izz="5e-5"/>
+    </inertial>
+  </link>
+  <link name="camera"/>
+  <joint name="j1" type="continuous">
+    <parent link="world"/><child link="l1"/>
+    <origin xyz="0 0 0.3" rpy="0 0 0.2"/>
+    <axis xyz="0 0 -2"/>
+    <limit effort="10" velocity="2"/>
+  </joint>
+  <joint name="j2" type="prismatic">
+    <parent link="l1"/><child link="l2"/>
+    <origin xyz="0.1 0 0.2" rpy="-0.4 0.1 0"/>
+    <axis xyz="1 1 0"/>
+    <limit lower="-0.2" upper="0.3" effort="50" velocity="0.5"/>
+    <dynamics damping="3"/>
+  </joint>
+  <joint name="j_flange" type="fixed">
+    <parent link="l2"/><child link="flange"/>
+    <origin xyz="0 0.05 0.1" rpy="0.2 0 0.3"/>
+    <mimic joint="j1"/>
+  </joint>
+  <joint name="j3" type="revolute">
+    <parent link="flange"/><child link="l3"/>
+    <origin xyz="0 0 0.05" rpy="0 1.5708 0"/>
+    <axis xyz="0 -1 0"/>
+    <limit lower="-2" upper="2" effort="5" velocity="3"/>
+  </joint>
+  <joint name="j_finger" type="revolute">
+    <parent link="l3"/><child link="finger"/>
+    <origin xyz="0.03 0 0.1"/>
+    <axis xyz="1 0 0"/>
+    <mimic joint="j3" multiplier="-0.5" offset="0.1"/>
+    <limit lower="-1" upper="1" effort="1" velocity="1"/>
+  </joint>
+  <joint name="j_camera" type="fixed">
+    <parent link="l1"/><child link="camera"/>
+  </joint>
+</robot>
+"""
+
+
+def twin_yaml() -> dict[str, Any]:
+    """TWIN_URDF written by hand in the frame form: axes normalised, inertial frames rotated
+    into link axes (I = R I' R^T, test-side), continuous as revolute, the root's mass dropped."""
+
+    def inertial(
+        xyz: list[float], rpy: list[float], mass: float, diag: list[float], off: list[float]
+    ) -> dict[str, Any]:
+        local = np.array(
+            [[diag[0], off[0], off[1]], [off[0], diag[1], off[2]], [off[1], off[2], diag[2]]]
+        )
+        rot = rpy_matrix(rpy)
+        return {"mass": mass, "com": xyz, "inertia": inertia_dict(rot @ local @ rot.T)}
+
+    s = 1 / math.sqrt(2)
+    return {
+        "name": "twin",
+        "convention": "frames",
+        "links": [
+            {"name": "l1", "joint_name": "j1", "parent": "base", "joint": "continuous",
+             "origin": {"xyz": [0, 0, 0.3], "rpy": [0, 0, 0.2]}, "axis": [0, 0, -1],
+             **inertial([0.05, -0.02, 0.1], [0.3, -0.2, 0.9], 2.5, [0.03, 0.025, 0.02], [0.001, -0.002, 0.003])},
+            {"name": "l2", "joint_name": "j2", "parent": "l1", "joint": "prismatic",
+             "origin": {"xyz": [0.1, 0, 0.2], "rpy": [-0.4, 0.1, 0]}, "axis": [s, s, 0],
+             **inertial([0, 0.1, 0], [0, 0, 0], 1.5, [0.01, 0.012, 0.008], [0, 0, 0])},
+            {"name": "flange", "joint_name": "j_flange", "parent": "l2", "joint": "fixed",
+             "origin": {"xyz": [0, 0.05, 0.1], "rpy": [0.2, 0, 0.3]},
+             **inertial([0.02, 0, 0.01], [1.5708, 0, 0], 0.4, [0.001, 0.002, 0.0015], [0, 0, 0])},
+            {"name": "l3", "joint_name": "j3", "parent": "flange",
+             "origin": {"xyz": [0, 0, 0.05], "rpy": [0, 1.5708, 0]}, "axis": [0, -1, 0],
+             **inertial([0, 0, 0.08], [0, 0, 0], 0.9, [0.004, 0.004, 0.001], [0, 0, 0])},
+            {"name": "finger", "joint_name": "j_finger", "parent": "l3",
+             "origin": {"xyz": [0.03, 0, 0.1]}, "axis": [1, 0, 0],
+             "mimic": {"joint": "j3", "multiplier": -0.5, "offset": 0.1},
+             **inertial([0, 0, 0], [0, 0, 0], 0.1, [1e-4, 1e-4, 5e-5], [0, 0, 0])},
+            {"name": "camera", "joint_name": "j_camera", "parent": "l1", "joint": "fixed"},
+        ],
+    }  # fmt: skip
+
+
+def reversed_joints(urdf: str) -> str:
+    """The same URDF with its <joint> elements in the opposite order (tip first)."""
+    head, *joints = urdf.split("  <joint ")
+    last, tail = joints[-1].split("</robot>")
+    joints[-1] = last
+    return head + "".join("  <joint " + j for j in reversed(joints)) + "</robot>" + tail
+
+
+def test_urdf_and_its_frame_form_twin_agree(tmp_path: Path) -> None:
+    path = tmp_path / "twin.urdf"
+    path.write_text(TWIN_URDF, encoding="utf-8")
+    urdf = ReferenceRobot.from_file(path)
+    twin = ReferenceRobot.from_yaml(yaml.safe_dump(twin_yaml()))
+    assert urdf.name == "twin" and urdf.base == "world" and twin.base == "base"
+    assert urdf.joint_names == twin.joint_names == ("j1", "j2", "j3")
+    assert urdf.body_names == twin.body_names
+    rng = np.random.default_rng(12)
+    assert compare_dynamics(urdf, twin, rng) <= 1e-12
+    q = rng.uniform(-1, 1, 3)
+    for name in twin.body_names:
+        assert err(urdf.frame_pose(name, q), twin.frame_pose(name, q), 1.0) <= 1e-15
+    np.testing.assert_array_equal(urdf.frame_pose("world", q), np.eye(4))
+    # Joints listed tip first: the same robot, to the last bit.
+    tip_first = ReferenceRobot.from_urdf(reversed_joints(TWIN_URDF))
+    assert "j_camera" in reversed_joints(TWIN_URDF).split("<joint")[1]
+    assert tip_first.joint_names == urdf.joint_names
+    q, qd = rng.uniform(-1, 1, 3), rng.uniform(-1, 1, 3)
+    np.testing.assert_array_equal(tip_first.mass_matrix(q), urdf.mass_matrix(q))
+    np.testing.assert_array_equal(tip_first.coriolis_vector(q, qd), urdf.coriolis_vector(q, qd))
+    # Axis normalisation: [0, 0, -2] is [0, 0, -1]; a zero axis is an error.
+    data = twin_yaml()
+    data["links"][0]["axis"] = [0, 0, -2]
+    assert compare_dynamics(ReferenceRobot.from_yaml(yaml.safe_dump(data)), twin, rng) <= 1e-15
+    data["links"][0]["axis"] = [0, 0, 0]
+    with pytest.raises(ValueError, match="nonzero"):
+        ReferenceRobot.from_yaml(yaml.safe_dump(data))
+    # Negative controls: the inertial rpy must rotate the tensor; the axis sign matters.
+    unrotated = twin_yaml()
+    unrotated["links"][0]["inertia"] = {
+        "ixx": 0.03,
+        "iyy": 0.025,
+        "izz": 0.02,
+        "ixy": 0.001,
+        "ixz": -0.002,
+        "iyz": 0.003,
+    }
+    assert (
+        compare_dynamics(ReferenceRobot.from_yaml(yaml.safe_dump(unrotated)), urdf, rng, states=1)
+        > 1e-4
+    )
+    flipped = twin_yaml()
+    flipped["links"][2]["origin"]["rpy"] = [0.2, 0, 0.35]
+    assert (
+        compare_dynamics(ReferenceRobot.from_yaml(yaml.safe_dump(flipped)), urdf, rng, states=1)
+        > 1e-4
+    )
+
+
+def urdf_with(joint_xml: str, links: str = "a b") -> str:
+    body = "".join(
+        f'<link name="{n}"><inertial><mass value="1"/></inertial></link>' for n in links.split()
+    )
+    return f'<robot name="bad">{body}{joint_xml}</robot>'
+
+
+J_AB = '<joint name="j" type="revolute"><parent link="a"/><child link="b"/></joint>'
+
+
+@pytest.mark.parametrize(
+    ("text", "message"),
+    [
+        ('<?xml version="1.0"?><!DOCTYPE r [<!ENTITY x "y">]><robot name="r"/>', "DOCTYPE"),
+        ("<robot name='r'><link name='a'></robot>", "XML syntax"),
+        ("<model/>", "root element"),
+        (urdf_with(J_AB.replace("revolute", "floating")), "not supported"),
+        (urdf_with(J_AB.replace("revolute", "revolut")), "did you mean 'revolute'"),
+        (urdf_with(J_AB.replace('<child link="b"/>', "")), "child"),
+        (urdf_with(J_AB.replace('link="b"', 'link="c"')), "unknown link"),
+        (urdf_with(J_AB + J_AB.replace('"b"', '"c"'), "a b c"), "duplicate joint"),
+        (urdf_with(J_AB + J_AB.replace('name="j"', 'name="k"').replace('"a"', '"c"'), "a b c"), "two parents"),
+        (urdf_with(J_AB.replace("</joint>", '<axis xyz="0 0 0"/></joint>')), "nonzero"),
+        (urdf_with(J_AB.replace("</joint>", '<axis xyz="0 1"/></joint>')), "3 finite numbers"),
+        (urdf_with(J_AB.replace("</joint>", '<origin xyz="0 nan 0"/></joint>')), "finite"),
+        (urdf_with(J_AB, "a b c"), "exactly one root"),
+        (urdf_with(J_AB.replace("</joint>", '<mimic joint="q"/></joint>')), "unknown joint 'q'"),
+        ('<robot name="r"><link name="a"><inertial><mass value="-1"/></inertial></link></robot>', "negative mass"),
+        (urdf_with(J_AB + J_AB.replace('name="j"', 'name="k"').replace('"a"', '"x"').replace('"b"', '"a"')
+                   .replace('"x"', '"b"'), "a b"), "exactly one root"),
+        (urdf_with(J_AB + J_AB.replace('name="j"', 'name="k"').replace('"a"', '"c"').replace('"b"', '"d"')
+                   + J_AB.replace('name="j"', 'name="m"').replace('"a"', '"d"').replace('"b"', '"c"'), "a b c d"),
+         "do not hang"),
+        (urdf_with(J_AB), None),  # the control: the same file without the fault loads
+    ],
+)  # fmt: skip
+def test_bad_urdfs_are_refused(text: str, message: str | None) -> None:
+    if message is None:
+        assert ReferenceRobot.from_urdf(text).dof == 1
+        return
+    with pytest.raises(ValueError, match=message):
+        ReferenceRobot.from_urdf(text)
+
+
+FRAME_ROW = "{name: l1, axis: [0, 0, 1], mass: 1, inertia: {ixx: 0.1, iyy: 0.1, izz: 0.1}}"
+
+
+@pytest.mark.parametrize(
+    ("text", "message"),
+    [
+        (f"links: [{FRAME_ROW}, {{a: 0.3, mass: 1}}]", "DH keys"),
+        (f"convention: modified\nlinks: [{FRAME_ROW}]", "frame form"),
+        ("links: [{parent: nowhere, mass: 1}]", "unknown link 'nowhere'"),
+        (f"links: [{FRAME_ROW}, {FRAME_ROW}]", "duplicate link"),
+        ("links: [{joint: fixed, mass: 1}]", "no degree of freedom"),
+        ("links: [{joint: fixed, mass: 1, motor: {inertia: 1}}]", "no motor"),
+        ("links: [{joint: screw, axis: [1, 0, 0]}]", "joint must be one of"),
+        ("links: [{axis: [0, 0, 0], mass: 1}]", "nonzero"),
+        ("links: [{axis: [0, 0, 1], origin: {xyz: [0, 0]}}]", "3 numbers"),
+        ("links: [{axis: [0, 0, 1], origin: {xyz: [0, 0, 0], zyx: 1}}]", "unknown keys"),
+        ("links: [{axis: [0, 0, 1], mass: 1}]\ntip: link2", "did you mean 'link1'"),
+        ("links: [{axis: [0, 0, 1], mass: 1}]\nlock: {jiont1: 0}", "did you mean 'joint1'"),
+        ("links: [{axis: [0, 0, 1], mass: 1}, {joint: fixed}]\nlock: {joint2: 0}", "is fixed"),
+        ("links: [{axis: [0, 0, 1], mass: 1}, {mimic: {joint: joint3}}]", "unknown joint 'joint3'"),
+        (
+            "links: [{axis: [0, 0, 1], mass: 1}, {mimic: {joint: joint3}}, {mimic: {joint: joint2}}]",
+            "cycle",
+        ),
+        (
+            "links: [{name: l1, parent: l2}, {name: l2, parent: l1}, {name: l3, parent: base}]",
+            "do not hang",
+        ),
+        ("links: [{name: base, axis: [0, 0, 1]}]", "duplicate link"),
+        (f"frames: {{tool: {{parent: l9}}}}\nlinks: [{FRAME_ROW}]", "unknown link 'l9'"),
+        (f"frames: {{l1: {{parent: l1}}}}\nlinks: [{FRAME_ROW}]", "already"),
+        ("links: [{a: 1, mass: 1}]\ntip: link1", "frame form"),
+        (f"links: [{FRAME_ROW}]", None),  # the control
+    ],
+)
+def test_bad_frame_form_files_are_refused(text: str, message: str | None) -> None:
+    if message is None:
+        assert ReferenceRobot.from_yaml(text).dof == 1
+        return
+    with pytest.raises(ValueError, match=message):
+        ReferenceRobot.from_yaml(text)
+
+
+def pose_velocity(robot: ReferenceRobot, name: str, q: np.ndarray, qd: np.ndarray) -> np.ndarray:
+    """[v; w] by a fourth-order finite difference of frame_pose along qd (test-side)."""
+    pose = robot.frame_pose(name, q)
+    tdot = fd_along(lambda x: robot.frame_pose(name, x), q, qd)
+    skew = tdot[:3, :3] @ pose[:3, :3].T
+    return np.concatenate([tdot[:3, 3], [skew[2, 1], skew[0, 2], skew[1, 0]]])
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_frame_jacobians_from_the_definition(seed: int) -> None:
+    data = random_robot_dict(np.random.default_rng(seed), 5, "frames", mimic=True)
+    data["frames"] = {
+        "tool": {
+            "parent": data["links"][-1]["name"],
+            "xyz": [0.1, -0.05, 0.2],
+            "rpy": [0.3, 0.1, -0.2],
+        }
+    }
+    robot = ReferenceRobot.from_yaml(yaml.safe_dump(data))
+    rng = np.random.default_rng(seed)
+    for name in ("tool", *robot.body_names):
+        q, qd = rng.uniform(-np.pi, np.pi, 5), rng.uniform(-2, 2, 5)
+        jac = robot.frame_jacobian(name, q)
+        scale = (np.linalg.norm(jac) + 1.0) * np.linalg.norm(qd)
+        assert jac.shape == (6, 5)
+        assert err(jac @ qd, pose_velocity(robot, name, q, qd), scale) <= 1e-9
+        jdot = robot.frame_jdot_qd(name, q, qd)
+        assert (
+            err(
+                jdot,
+                fd_along(lambda x, f=name, v=qd: robot.frame_jacobian(f, x) @ v, q, qd),
+                scale * np.linalg.norm(qd),
+            )
+            <= 1e-9
+        )
+        rot = robot.frame_pose(name, q)[:3, :3]
+        local = robot.frame_jacobian_local(name, q)
+        assert (
+            err(local, np.vstack([rot.T @ jac[:3], rot.T @ jac[3:]]), 1 + np.linalg.norm(jac))
+            <= 1e-15
+        )
+        assert (
+            err(robot.frame_jdot_qd(name, q, -2 * qd), 4 * jdot, 4 * scale * np.linalg.norm(qd))
+            <= 1e-9
+        )
+    # A named frame is its parent's pose times the constant placement.
+    q = rng.uniform(-1, 1, 5)
+    place = np.eye(4)
+    place[:3, :3], place[:3, 3] = rpy_matrix([0.3, 0.1, -0.2]), [0.1, -0.05, 0.2]
+    parent = data["links"][-1]["name"]
+    assert err(robot.frame_pose("tool", q), robot.frame_pose(parent, q) @ place, 1.0) <= 1e-15
+    # Negative control: the tool frame moves differently from its parent's origin.
+    assert err(robot.frame_jacobian("tool", q), robot.frame_jacobian(parent, q), 1.0) > 1e-3
+    with pytest.raises(ValueError, match="unknown frame"):
+        robot.frame_pose("tol", q)
+
+
+def test_planar_2r_frame_kinematics_closed_form() -> None:
+    """Planar 2R (DH): J and Jdot qd of the tip against the textbook closed form."""
+    a1, a2 = 0.7, 0.45
+    robot = ReferenceRobot.from_yaml(f"links: [{{a: {a1}, mass: 1}}, {{a: {a2}, mass: 1}}]")
+    rng = np.random.default_rng(21)
+    for _ in range(5):
+        q, qd = rng.uniform(-np.pi, np.pi, 2), rng.uniform(-2, 2, 2)
+        c1, s1, c12, s12 = math.cos(q[0]), math.sin(q[0]), math.cos(q.sum()), math.sin(q.sum())
+        w1, w12 = qd[0], qd.sum()
+        jac = np.array(
+            [
+                [-a1 * s1 - a2 * s12, -a2 * s12],
+                [a1 * c1 + a2 * c12, a2 * c12],
+                [0, 0], [0, 0], [0, 0], [1, 1],
+            ]
+        )  # fmt: skip
+        accel = [
+            -a1 * c1 * w1**2 - a2 * c12 * w12**2,
+            -a1 * s1 * w1**2 - a2 * s12 * w12**2,
+            0,
+            0,
+            0,
+            0,
+        ]
+        assert err(robot.frame_jacobian("link2", q), jac, 1.0) <= 1e-15
+        assert (
+            err(robot.frame_jdot_qd("link2", q, qd), accel, (a1 + a2) * w12**2 + a1 * w1**2)
+            <= 1e-11
+        )
+        np.testing.assert_array_equal(robot.frame_jdot_qd("link2", q, 0 * qd), np.zeros(6))
+        # Negative control: the centripetal terms are not negligible.
+        assert err(robot.frame_jdot_qd("link2", q, qd), 0 * jac[:, 0], 1.0) > 1e-3
+
+
+def test_random_trees_are_valid_and_physical() -> None:
+    seen = {"fixed": False, "prismatic": False, "mimic": False, "branch": False, "tilted": False}
+    skew_tested = 0
+    for seed in range(12):
+        flags = {
+            "mimic": seed % 2 == 0,
+            "motors": seed % 3 == 0,
+            "friction": seed % 3 == 1,
+            "parameters": seed % 4 == 0,
+        }
+        text = random_robot_yaml(np.random.default_rng(seed), 4, "frames", **flags)
+        assert text == random_robot_yaml(np.random.default_rng(seed), 4, "frames", **flags)
+        data = yaml.safe_load(text)
+        robot = ReferenceRobot.from_yaml(text)
+        assert robot.dof == 4 and robot.convention == "frames"
+        links = data["links"]
+        seen["fixed"] |= any(e["joint"] == "fixed" and e["mass"] != 0 for e in links)
+        seen["prismatic"] |= any(e["joint"] == "prismatic" for e in links)
+        seen["mimic"] |= any("mimic" in e for e in links)
+        parents = [e["parent"] for e in links]
+        seen["branch"] |= len(set(parents)) < len(parents)
+        seen["tilted"] |= any(sum(x != 0 for x in e.get("axis", [0, 0, 1])) > 1 for e in links)
+        assert ("mimic" in text) == flags["mimic"] and ("parameters" in data) == flags["parameters"]
+        rng = np.random.default_rng(seed)
+        q, qd = rng.uniform(-np.pi, np.pi, 4), rng.uniform(-2, 2, 4)
+        B = robot.mass_matrix(q)
+        nb = np.linalg.norm(B)
+        assert np.linalg.eigvalsh(B).min() > 1e-6 * nb
+        C = robot.coriolis_matrix(q, qd)
+        N = fd_along(robot.mass_matrix, q, qd) - 2 * C
+        assert err(N + N.T, 0.0, nb * np.linalg.norm(qd)) <= 1e-9
+        assert err(robot.coriolis_vector(q, qd), C @ qd, nb * np.linalg.norm(qd) ** 2) <= 1e-9
+        b_dot = fd_along(robot.mass_matrix, q, qd)
+        if np.linalg.norm(b_dot) > 1e-3 * nb * np.linalg.norm(qd):  # negative control
+            skew_tested += 1
+            wrong = b_dot - C
+            assert err(wrong + wrong.T, 0.0, nb * np.linalg.norm(qd)) > 1e-6
+    assert skew_tested >= 8
+    assert all(seen.values()), seen
+    # The DH outputs do not depend on the new options.
+    assert random_robot_yaml(np.random.default_rng(3), 3) == yaml.safe_dump(
+        random_robot_dict(np.random.default_rng(3), 3), sort_keys=False, default_flow_style=None
+    )
+    with pytest.raises(ValueError):
+        random_robot_dict(np.random.default_rng(0), 3, "standard", mimic=True)

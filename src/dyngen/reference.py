@@ -910,9 +910,16 @@ class ReferenceRobot:
             if tip is not None or lock:
                 raise ValueError("'tip' and 'lock' need links in the frame form, not DH rows")
             bodies = self._setup_dh(links)
-        self._masses = np.array([body.mass for body in bodies])
+        # A body rigidly attached to the base (no coordinate moves it) is part of the base: its
+        # inertia plays no part, not even as a constant in U.
+        moving = self._moving_bodies()
+        self._masses = np.array(
+            [body.mass if m else 0.0 for body, m in zip(bodies, moving, strict=True)]
+        )
         self._coms = np.array([body.com for body in bodies])  # (bodies, 3)
-        self._inertias = np.array([body.inertia for body in bodies])  # (bodies, 3, 3)
+        self._inertias = np.array(
+            [body.inertia * m for body, m in zip(bodies, moving, strict=True)]
+        )
         # Named frames: link frames (and the base), then the extra frames of 'frames:'.
         self._named: dict[str, tuple[int, np.ndarray]] = {base: (-1, np.eye(4))}
         for k, body_name in enumerate(self.body_names):
@@ -939,6 +946,15 @@ class ReferenceRobot:
             directions[n + k, [i, j]] = 1.0
         self._polar_dirs = directions
         self._polar_pairs = np.array(pairs, dtype=int).reshape(-1, 2)
+
+    def _moving_bodies(self) -> list[bool]:
+        """Per body: does any coordinate move it (its joint or one between it and the base)?"""
+        if self.convention != "frames":
+            return [True] * self.dof
+        moving: list[bool] = []
+        for parent, _, _, _, k, _, _ in self._tree:
+            moving.append(k >= 0 or (parent >= 0 and moving[parent]))
+        return moving
 
     def _setup_dh(self, links: Sequence[Any]) -> Sequence[Link]:
         """A DH chain: link i is body i and coordinate i."""
