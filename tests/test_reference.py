@@ -1964,3 +1964,39 @@ def test_random_trees_are_valid_and_physical() -> None:
     )
     with pytest.raises(ValueError):
         random_robot_dict(np.random.default_rng(0), 3, "standard", mimic=True)
+
+
+# ---------------------------------------------------------------------------
+# Against Pinocchio on public URDFs (optional: pip install pin example-robot-data)
+# ---------------------------------------------------------------------------
+
+
+def pinocchio_bench():
+    """bench/reference_vs_pinocchio.py, or a skip naming the packages it needs."""
+    pytest.importorskip("pinocchio", reason="needs Pinocchio: pip install pin")
+    from conftest import load_module
+
+    bench = load_module(
+        Path(__file__).resolve().parent.parent / "bench" / "reference_vs_pinocchio.py"
+    )
+    try:
+        return bench, bench.robots_dir()
+    except SystemExit:
+        pytest.skip("needs public URDFs: pip install example-robot-data")
+
+
+@pytest.mark.parametrize(
+    ("urdf", "tip"),
+    [
+        ("panda_description/urdf/panda.urdf", None),  # fixed hand, mimic finger, prismatic
+        ("panda_description/urdf/panda.urdf", "panda_hand"),  # fingers held
+        ("ur_description/urdf/ur5_robot.urdf", None),
+        ("double_pendulum_description/urdf/double_pendulum_continuous.urdf", None),  # nq = 2
+        ("baxter_description/urdf/baxter.urdf", "left_gripper"),  # a tree, one arm's path
+    ],
+)
+def test_reference_agrees_with_pinocchio(urdf: str, tip: str | None) -> None:
+    bench, robots = pinocchio_bench()
+    errors = bench.compare(robots / urdf, tip, states=2, seed=len(urdf))
+    assert errors["B"] <= 1e-13 and errors["G"] <= 1e-13, errors
+    assert errors["c"] <= 1e-10 and errors["C"] <= 1e-10 and errors["tau"] <= 1e-10, errors

@@ -973,6 +973,7 @@ class ReferenceRobot:
             link.joint_name or f"joint{i + 1}" for i, link in enumerate(links)
         )
         self.coordinates = tuple((i, 1.0, 0.0) for i in range(len(links)))
+        self.joint_coordinates = dict(zip(self.joint_names, self.coordinates, strict=True))
         self._revolute = np.array([link.joint == "revolute" for link in links])
         # Rotor terms k_r^2 I_m (T gains 1/2 sum_i k_r,i^2 I_m,i qd_i^2) and friction.
         self._joint_map: np.ndarray | None = None  # joint velocity = coordinate velocity
@@ -1104,6 +1105,12 @@ class ReferenceRobot:
         self.joint_names = tuple(bodies[i].joint_name for i in dof_bodies)
         #: Per body (in :attr:`body_names` order): (coordinate k or -1, multiplier, offset).
         self.coordinates: tuple[tuple[int, float, float], ...] = tuple(coordinate(i) for i in order)
+        #: Per movable joint name: (coordinate k or -1, multiplier, offset), q_joint = m q_k + o.
+        self.joint_coordinates: dict[str, tuple[int, float, float]] = {
+            body.joint_name: coord
+            for body, coord in zip(ordered, self.coordinates, strict=True)
+            if body.joint != "fixed"
+        }
         self._tree = [
             (
                 -1 if body.parent == base else position[index[body.parent]],
