@@ -2,8 +2,10 @@
 
 Run: ``python bench/reference_vs_pinocchio.py`` with ``pin`` (Pinocchio) and
 ``example-robot-data`` installed (neither is a dependency of dyngen).  For every robot and
-random states it prints the worst error of B, G, c = C qd, C and tau, each relative to the
-largest entry of Pinocchio's value (at least 1).
+random states it prints the worst error of B, G, c = C qd, C and tau, and of the pose,
+Jacobians (base axes [v; w], and local) and Jdot qd (Pinocchio's classical acceleration at
+qdd = 0) of the tip frame (the last link without a tip), each relative to the largest entry
+of Pinocchio's value (at least 1).
 
 Mapping (see NOTES.md's Pinocchio pitfalls): Pinocchio's joints are matched to the
 reference's by name, not by order; a continuous joint has nq = 2 (cos q, sin q); mimic
@@ -51,14 +53,18 @@ def pinocchio_state(model, ref: ReferenceRobot, q, qd, qdd):
     return q_pin, v_pin, a_pin, gmap
 
 
-def compare(path: Path, tip: str | None = None, states: int = 5, seed: int = 0) -> dict[str, float]:
+def compare(
+    path: Path, tip: str | None = None, states: int = 5, seed: int = 0, frame: str | None = None
+) -> dict[str, float]:
     import pinocchio as pin
 
     ref = ReferenceRobot.from_file(path, tip=tip)
     model = pin.buildModelFromUrdf(str(path))
     data = model.createData()
     rng = np.random.default_rng(seed)
-    worst = dict.fromkeys(("B", "G", "c", "C", "tau"), 0.0)
+    worst = dict.fromkeys(("B", "G", "c", "C", "tau", "pose", "J", "J_local", "Jdot_qd"), 0.0)
+    frame = frame or tip or ref.body_names[-1]
+    frame_id = model.getFrameId(frame)
 
     def record(key: str, actual: np.ndarray, expected: np.ndarray) -> None:
         scale = max(1.0, float(np.max(np.abs(expected))))
@@ -82,34 +88,50 @@ def compare(path: Path, tip: str | None = None, states: int = 5, seed: int = 0) 
         record("c", ref.coriolis_vector(q, qd), gmap.T @ bias)
         record("C", ref.coriolis_matrix(q, qd), gmap.T @ coriolis @ gmap)
         record("tau", ref.inverse_dynamics(q, qd, qdd), gmap.T @ tau)
+        # The frame (the tip, or the last link): pose, Jacobians, classical acceleration at qdd = 0.
+        pin.forwardKinematics(model, data, q_pin, v, np.zeros(model.nv))
+        pin.updateFramePlacements(model, data)
+        pin.computeJointJacobians(model, data, q_pin)
+        world = pin.getFrameJacobian(model, data, frame_id, pin.LOCAL_WORLD_ALIGNED) @ gmap
+        local = pin.getFrameJacobian(model, data, frame_id, pin.LOCAL) @ gmap
+        accel = pin.getFrameClassicalAcceleration(model, data, frame_id, pin.LOCAL_WORLD_ALIGNED)
+        record("pose", ref.frame_pose(frame, q), data.oMf[frame_id].homogeneous)
+        record("J", ref.frame_jacobian(frame, q), world)
+        record("J_local", ref.frame_jacobian_local(frame, q), local)
+        record(
+            "Jdot_qd",
+            ref.frame_jdot_qd(frame, q, qd),
+            np.concatenate([accel.linear, accel.angular]),
+        )
     return worst
 
 
-CASES = [
-    ("panda_description/urdf/panda.urdf", None),
-    ("panda_description/urdf/panda.urdf", "panda_hand"),
-    ("ur_description/urdf/ur5_robot.urdf", None),
-    ("z1_description/urdf/z1.urdf", None),
-    ("so_arm_description/urdf/so101.urdf", None),
-    ("xarm_description/urdf/xarm7.urdf", None),
-    ("double_pendulum_description/urdf/double_pendulum_continuous.urdf", None),
-    ("baxter_description/urdf/baxter.urdf", None),
-    ("baxter_description/urdf/baxter.urdf", "left_gripper"),
+CASES = [  # (URDF, tip, frame to compare: default the tip, else the last link)
+    ("panda_description/urdf/panda.urdf", None, "panda_hand"),
+    ("panda_description/urdf/panda.urdf", "panda_hand", None),
+    ("ur_description/urdf/ur5_robot.urdf", None, "tool0"),
+    ("z1_description/urdf/z1.urdf", None, None),
+    ("so_arm_description/urdf/so101.urdf", None, None),
+    ("xarm_description/urdf/xarm7.urdf", None, None),
+    ("double_pendulum_description/urdf/double_pendulum_continuous.urdf", None, None),
+    ("baxter_description/urdf/baxter.urdf", None, "right_gripper"),
+    ("baxter_description/urdf/baxter.urdf", "left_gripper", None),
 ]
 
 
 def main() -> None:
     root = robots_dir()
-    print(f"{'robot':<52}{'dof':>4}" + "".join(f"{k:>10}" for k in ("B", "G", "c", "C", "tau")))
-    for relative, tip in CASES:
+    keys = ("B", "G", "c", "C", "tau", "pose", "J", "J_local", "Jdot_qd")
+    print(f"{'robot':<46}{'dof':>4}" + "".join(f"{k:>9}" for k in keys))
+    for relative, tip, frame in CASES:
         path = root / relative
         if not path.exists():
             print(f"{relative}: missing")
             continue
         ref = ReferenceRobot.from_file(path, tip=tip)
-        errors = compare(path, tip)
-        label = relative.split("/")[-1] + (f" --tip {tip}" if tip else "")
-        print(f"{label:<52}{ref.dof:>4}" + "".join(f"{errors[k]:>10.1e}" for k in errors))
+        errors = compare(path, tip, frame=frame)
+        label = relative.split("/")[-1] + (f" --tip {tip}" if tip else f" ({frame or 'last link'})")
+        print(f"{label:<46}{ref.dof:>4}" + "".join(f"{errors[k]:>9.1e}" for k in keys))
 
 
 if __name__ == "__main__":

@@ -1986,17 +1986,19 @@ def pinocchio_bench():
 
 
 @pytest.mark.parametrize(
-    ("urdf", "tip"),
+    ("urdf", "tip", "frame"),
     [
-        ("panda_description/urdf/panda.urdf", None),  # fixed hand, mimic finger, prismatic
-        ("panda_description/urdf/panda.urdf", "panda_hand"),  # fingers held
-        ("ur_description/urdf/ur5_robot.urdf", None),
-        ("double_pendulum_description/urdf/double_pendulum_continuous.urdf", None),  # nq = 2
-        ("baxter_description/urdf/baxter.urdf", "left_gripper"),  # a tree, one arm's path
+        ("panda_description/urdf/panda.urdf", None, "panda_hand"),  # mimic finger, prismatic
+        ("panda_description/urdf/panda.urdf", "panda_hand", None),  # fingers held
+        ("ur_description/urdf/ur5_robot.urdf", None, "tool0"),
+        ("double_pendulum_description/urdf/double_pendulum_continuous.urdf", None, None),  # nq = 2
+        ("baxter_description/urdf/baxter.urdf", "left_gripper", None),  # one arm's path of a tree
     ],
 )
-def test_reference_agrees_with_pinocchio(urdf: str, tip: str | None) -> None:
+def test_reference_agrees_with_pinocchio(urdf: str, tip: str | None, frame: str | None) -> None:
     bench, robots = pinocchio_bench()
-    errors = bench.compare(robots / urdf, tip, states=2, seed=len(urdf))
+    errors = bench.compare(robots / urdf, tip, states=2, seed=len(urdf), frame=frame)
     assert errors["B"] <= 1e-13 and errors["G"] <= 1e-13, errors
     assert errors["c"] <= 1e-10 and errors["C"] <= 1e-10 and errors["tau"] <= 1e-10, errors
+    assert max(errors["pose"], errors["J"], errors["J_local"]) <= 1e-13, errors
+    assert errors["Jdot_qd"] <= 1e-10, errors
