@@ -1,13 +1,15 @@
-"""Independent numeric reference for the dynamics of a serial arm.
+"""Independent numeric reference for the dynamics of a robot arm: a DH chain or a tree.
 
 This module is the oracle that dyngen's generated code is tested against.  It
 shares no code with dyngen and uses no Jacobian formulas and no recursive
 Newton-Euler: everything is computed from the *definitions* with numpy, PyYAML
-and the standard library only.
+and the standard library only.  It keeps its own readers of the robot file
+(YAML and URDF) on purpose: a reader shared with the pipeline would carry the
+pipeline's misreadings into the oracle.
 
 Model
 -----
-Forward kinematics is the literal product of elementary transforms
+Forward kinematics is the literal product of elementary transforms.  For DH rows
 
 * ``standard`` (Sciavicco-Siciliano, Spong):
   ``A_i = Rz(theta_i + q_i) Tz(d_i) Tx(a_i) Rx(alpha_i)``
@@ -15,8 +17,31 @@ Forward kinematics is the literal product of elementary transforms
   ``A_i = Rx(alpha_{i-1}) Tx(a_{i-1}) Rz(theta_i + q_i) Tz(d_i)``
 
 with ``q_i`` added to ``d_i`` instead of ``theta_i`` for a prismatic joint, and
-``T_0i = A_1 ... A_i``.  Link ``i`` (mass ``m_i``, COM ``r_i`` and COM inertia
-``I_i`` expressed in frame ``i``) has its COM at ``p_ci = T_0i [r_i; 1]``.
+``T_0i = A_1 ... A_i``.  For a tree of joint frames (the YAML frame form, URDF)
+every link is a body with
+
+* ``T_0(child) = T_0(parent) T(xyz) R(rpy) M(axis, q_joint)``, ``R(rpy) = Rz(yaw)
+  Ry(pitch) Rx(roll)``, ``M`` Rodrigues' rotation ``I + sin q [u]x + (1 - cos q)
+  [u]x^2`` about the unit axis ``u`` (revolute, continuous), the translation
+  ``q u`` (prismatic) or the identity (fixed), ``T_0(base) = I``;
+* ``q_joint = m q_k + o``: ``m = 1, o = 0`` for a degree of freedom ``k``; a mimic
+  joint composes its master's map (``q = m_i (m_j q_k + o_j) + o_i``); a held joint
+  (off the path base -> ``tip``, or named in ``lock``) is the constant ``o`` = its
+  ``lock`` value (default 0; a held mimic joint ``m * held(master) + o``); a fixed
+  joint's child stays a separate body at a constant transform (nothing is merged).
+  So the complex-step Lagrangian below gives the reduced dynamics directly
+  (``B_r = G^T B G`` etc. for ``q_full = G q + o``);
+* degrees of freedom numbered depth-first from the base, children in file order
+  (with ``tip``: the path's joints, base first);
+* a body that no coordinate moves (rigid with the base, e.g. a fixed or held
+  joint on the base) is part of the base: like the base (the URDF root link) its
+  inertia plays no part, not even as a constant in ``U``;
+* a joint's rotor and friction act on ``q_joint``: the rotor adds
+  ``1/2 k_r^2 I_m (m qd_k)^2`` to ``T`` and the friction force ``tau_f(m qd_k)``
+  enters coordinate ``k`` as ``m tau_f`` (virtual work); a held joint has neither.
+
+A body (mass ``m_i``, COM ``r_i`` and COM inertia ``I_i`` expressed in its frame
+``i``) has its COM at ``p_ci = T_0i [r_i; 1]``.
 
 * Kinetic energy ``T = sum_i 1/2 m_i |pdot_ci|^2 + 1/2 w_i^T (R_i I_i R_i^T) w_i``
   where the velocities are the derivative of the kinematics along ``qd``,
@@ -52,6 +77,16 @@ with ``q_i`` added to ``d_i`` instead of ``theta_i`` for a prismatic joint, and
   :meth:`ReferenceRobot.forward_dynamics` solves ``B qdd = tau - c - G - tau_f``
   with :func:`numpy.linalg.solve`.
 
+Named frames (:meth:`ReferenceRobot.frame_pose`): the base, every link
+(``link1..`` for DH rows, else its ``name``) and the frames of ``frames:``
+(``T_0(parent) T(xyz) R(rpy)``).  :meth:`ReferenceRobot.frame_jacobian` is the 6xn
+``[v; w]`` of the frame origin in base axes, column ``k`` by the complex step of
+the pose along ``e_k`` (``v = Im p / h``, ``w = vee(Im R / h R^T)``; no ``z x r``
+formula); ``frame_jacobian_local`` is ``blockdiag(R^T, R^T) J``;
+``frame_jdot_qd`` is ``d/dt (J(q + t qd) qd)`` at ``t = 0`` (the origin's classical
+acceleration and the angular acceleration at ``qdd = 0``) by the fourth-order
+stencil in ``t`` on complex-step twists.
+
 All finite differences in q use the fourth-order central stencil
 ``f'(x) ~ [f(x-2h) - 8 f(x-h) + 8 f(x+h) - f(x+2h)] / 12h`` with
 ``h = FD_STEP = 1e-3`` (rad for revolute, m for prismatic joints; along qd the
@@ -86,6 +121,15 @@ inverse_dynamics tau        B qdd + c + G            1e-13 / 7e-12
 natural scale ``|B| |qd|^2`` the worst case is 4e-12 (the 1e-10 is a state
 where c nearly vanishes).
 
+Trees and frames, measured (``tests/test_reference.py``,
+``bench/results/reference_vs_pinocchio.md``): DH robots written by hand in the
+frame form give B, G to ~1e-15 and C, c, tau to <= 1.2e-12 of the DH reference;
+against Pinocchio 4.1 on public URDFs (Panda with its mimic finger, UR5, Z1,
+SO-101, xArm7, a continuous double pendulum, the 17-DOF Baxter tree, whole and
+with ``tip``), relative to the largest entry: B, G <= 1.4e-15; c, C, tau
+<= 5.7e-12; pose, J (base and local axes) <= 3.1e-15; Jdot qd <= 7.2e-12.  For a
+planar 2R arm J matches the closed form to 1e-15 and Jdot qd to 1e-11.
+
 Suggested test tolerances: ~1e-12 relative for B, G, the energies and the
 kinematics; ~1e-9 for C, c and tau, measured against a scale such as
 ``|B| |qd|^2`` (c) or ``|B| |qd|`` (C) rather than the quantity's own norm,
@@ -110,6 +154,26 @@ Optional per-link keys::
 
     motor: {inertia: 200e-6, gear_ratio: -62.61}     # I_m (required), k_r (default 1)
     friction: {viscous: 5.8, coulomb: [2.47, 2.72]}  # F_v (default 0); F_c or [F_c+, F_c-]
+
+The frame form (any link with ``origin``, ``axis``, ``parent``, ``mimic`` or
+``joint: fixed``/``continuous``, or ``convention: frames``; then every link is in
+it and DH keys are an error): per link ``name`` (default ``link<k>``),
+``joint_name`` (``joint<k>``), ``parent`` (default the previous entry; the fixed
+base is ``base``), ``joint`` (revolute | continuous | prismatic | fixed),
+``origin: {xyz, rpy}`` (default 0), ``axis`` (default ``[0, 0, 1]``, normalised;
+zero is an error), ``mimic: {joint, multiplier, offset}`` (ignored on a fixed
+joint), ``limits: {q: [lower, upper], qd, qdd}`` (checked, not used), and the
+inertial, motor and friction keys as above; top level ``tip: LINK``,
+``lock: {JOINT: value}`` and ``frames: {NAME: {parent, xyz, rpy}}`` (``frames``
+also for DH files).  Origins, axes and mimic maps take numbers only (no
+parameters).  Errors name the entry and suggest the closest known name.
+
+URDF (:meth:`ReferenceRobot.from_urdf`, or :meth:`ReferenceRobot.from_file` for a
+``.urdf`` file or text starting with ``<``): read with :mod:`xml.parsers.expat`
+(a DOCTYPE or entity declaration is refused), only ``<link>``/``<inertial>``
+(origin xyz rpy, mass, inertia, rotated into link axes as ``R I R^T``) and
+``<joint>`` (type, parent, child, origin, axis with URDF's default ``1 0 0``,
+limit, mimic); floating and planar joints are refused; the root link is the base.
 
 Parameters: an optional top-level mapping ``parameters: {name: default}``
 (defaults are numbers or ``pi`` expressions; names are identifiers other than
@@ -867,10 +931,14 @@ def _urdf_bodies(root: _Element, source: str) -> tuple[str, str, list[Body]]:
 
 
 class ReferenceRobot:
-    """Numeric kinematics, energies and Lagrangian dynamics of a serial arm.
+    """Numeric kinematics, energies and Lagrangian dynamics of a DH chain or a tree.
 
+    ``convention`` "standard"/"modified" takes :class:`Link` rows, "frames" takes
+    :class:`Body` entries (with ``tip``, ``lock`` and ``base``, the base link's name).
     All public methods take a single configuration (``q``, ``qd``, ``qdd`` of
-    length :attr:`dof`) and return real numpy values.
+    length :attr:`dof`) and return real numpy values.  :attr:`joint_names` names the
+    coordinates, :attr:`body_names` the bodies (depth-first), :attr:`frame_names`
+    what :meth:`frame_pose` takes.
     """
 
     def __init__(
@@ -1393,12 +1461,13 @@ class ReferenceRobot:
 
     # ------------------------------------------------------------ kinematics
     def link_frames(self, q: ArrayLike) -> list[np.ndarray]:
-        """[T_01, ..., T_0n], 4x4 homogeneous transforms of the link frames."""
+        """[T_01, ..., T_0n], 4x4 homogeneous transforms of the link frames (one per body,
+        in :attr:`body_names` order)."""
         frames = self._frames_batch(self._vec(q, "q")[None, :])[0]
         return [frame.copy() for frame in frames]
 
     def com_positions(self, q: ArrayLike) -> list[np.ndarray]:
-        """COM positions p_ci = T_0i [r_i; 1] in the base frame."""
+        """COM positions p_ci = T_0i [r_i; 1] in the base frame (per body)."""
         p = self._com_batch(self._frames_batch(self._vec(q, "q")[None, :]))[0]
         return [row.copy() for row in p]
 
