@@ -2,7 +2,7 @@
 
     python bench/scaling.py [--max-dof 20] [--compile-up-to 12]
 
-Random chains (dyngen.reference.random_robot_yaml: mixed revolute and prismatic joints,
+Random chains (dyngen.testing.random_robot_yaml: mixed revolute and prismatic joints,
 general twists) of n = 2, 4, …, max-dof joints in both DH conventions: the whole
 derivation and emission of both targets (wall clock, best of 1, a shared machine), the
 size of the C source, and gcc -O2 -c time of it. Prints a table, fits the growth exponent
@@ -23,7 +23,7 @@ import numpy as np
 
 from dyngen.load import parse_robot
 from dyngen.pipeline import GenerateConfig, generate_sources
-from dyngen.reference import random_robot_yaml
+from dyngen.testing import random_robot_yaml
 
 ROOT = Path(__file__).resolve().parent.parent
 

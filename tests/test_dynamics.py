@@ -97,26 +97,41 @@ def test_wrong_parameter_is_detected(tmp_path):
 
 
 def test_reference_shares_no_code_with_the_derivation():
-    """dyngen.reference imports only numpy, yaml and the standard library."""
+    """dyngen.reference imports only numpy, yaml and the standard library; the one exception,
+    the lazy forward of the moved random-robot generator to dyngen.testing, is a module that
+    itself imports nothing from dyngen."""
     import ast
 
     import dyngen.reference
+    import dyngen.testing
 
+    def imports(module) -> set[str]:
+        with open(module.__file__) as handle:
+            tree = ast.parse(handle.read())
+        found = {
+            alias.name
+            for node in ast.walk(tree)
+            if isinstance(node, ast.Import)
+            for alias in node.names
+        }
+        found |= {node.module or "" for node in ast.walk(tree) if isinstance(node, ast.ImportFrom)}
+        return found
+
+    imported = imports(dyngen.reference)
     with open(dyngen.reference.__file__) as handle:
         tree = ast.parse(handle.read())
-    imported = {
-        alias.name.split(".")[0]
-        for node in ast.walk(tree)
-        if isinstance(node, ast.Import)
-        for alias in node.names
+    (forward,) = [
+        n for n in tree.body if isinstance(n, ast.FunctionDef) and n.name == "__getattr__"
+    ]
+    inside = {
+        alias.name for n in ast.walk(forward) if isinstance(n, ast.Import) for alias in n.names
     }
-    imported |= {
-        (node.module or "").split(".")[0]
-        for node in ast.walk(tree)
-        if isinstance(node, ast.ImportFrom)
-    }
-    assert "dyngen" not in imported and "" not in imported  # no relative imports either
-    assert imported <= {
+    assert {name for name in imported if name.startswith("dyngen")} <= inside <= {"dyngen.testing"}
+    testing = imports(dyngen.testing)
+    assert not any(name.split(".")[0] in ("dyngen", "") for name in testing), testing
+    roots = {name.split(".")[0] for name in imported - {"dyngen.testing"}}
+    assert "dyngen" not in roots and "" not in roots  # no relative imports either
+    assert roots | {n.split(".")[0] for n in testing} <= {
         "__future__",
         "ast",
         "difflib",

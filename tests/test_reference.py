@@ -1,4 +1,4 @@
-"""Tests of the independent numeric reference (tests/reference.py) itself.
+"""Tests of the independent numeric reference (src/dyngen/reference.py) itself.
 
 Each test compares the reference against a closed form or a property that
 must hold exactly, with a stated tolerance, and contains a negative control
@@ -22,14 +22,8 @@ import yaml
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
-from dyngen.reference import (
-    DEFAULT_GRAVITY,
-    Link,
-    ReferenceRobot,
-    parse_number,
-    random_robot_dict,
-    random_robot_yaml,
-)
+from dyngen.reference import DEFAULT_GRAVITY, Link, ReferenceRobot, parse_number
+from dyngen.testing import random_robot_dict, random_robot_yaml
 
 # Tolerances, relative to the natural scale of each quantity (see reference.py).
 TOL_EXACT = 1e-13  # kinematics, energies, B, G (complex step: ~1e-16 measured)
@@ -2011,3 +2005,15 @@ def test_reference_agrees_with_pinocchio(urdf: str, tip: str | None, frame: str 
     assert errors["c"] <= 1e-10 and errors["C"] <= 1e-10 and errors["tau"] <= 1e-10, errors
     assert max(errors["pose"], errors["J"], errors["J_local"]) <= 1e-13, errors
     assert errors["Jdot_qd"] <= 1e-10, errors
+
+
+def test_the_generator_moved_to_dyngen_testing_keeps_its_old_names() -> None:
+    import dyngen.reference
+    import dyngen.testing
+    from dyngen.reference import random_robot_yaml as old_yaml
+
+    assert old_yaml is dyngen.testing.random_robot_yaml
+    assert dyngen.reference.random_tree_dict is dyngen.testing.random_tree_dict
+    assert dyngen.reference.random_robot_dict is random_robot_dict
+    with pytest.raises(AttributeError):
+        dyngen.reference.random_robot_json  # noqa: B018  (a name that never existed)
