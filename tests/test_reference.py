@@ -1820,6 +1820,7 @@ FRAME_ROW = "{name: l1, axis: [0, 0, 1], mass: 1, inertia: {ixx: 0.1, iyy: 0.1, 
         (f"frames: {{tool: {{parent: l9}}}}\nlinks: [{FRAME_ROW}]", "unknown link 'l9'"),
         (f"frames: {{l1: {{parent: l1}}}}\nlinks: [{FRAME_ROW}]", "already"),
         ("links: [{a: 1, mass: 1}]\ntip: link1", "frame form"),
+        ("links: [{axis: [0, 0, 1], mass: 1}]\ntip: base", "fixed base"),
         (f"links: [{FRAME_ROW}]", None),  # the control
     ],
 )

@@ -1100,6 +1100,8 @@ class ReferenceRobot:
             raise ValueError(f"links {lost} do not hang from {base!r} (a cycle of parents)")
         on_path: set[str] | None = None
         if tip is not None:
+            if tip == base:
+                raise ValueError(f"tip: {tip!r} is the fixed base; name a link that moves")
             if tip not in index:
                 raise ValueError(f"tip: unknown link {tip!r}{_did_you_mean(tip, list(index))}")
             on_path, name = set(), tip
