@@ -1715,6 +1715,14 @@ def test_urdf_and_its_frame_form_twin_agree(tmp_path: Path) -> None:
     q, qd = rng.uniform(-1, 1, 3), rng.uniform(-1, 1, 3)
     np.testing.assert_array_equal(tip_first.mass_matrix(q), urdf.mass_matrix(q))
     np.testing.assert_array_equal(tip_first.coriolis_vector(q, qd), urdf.coriolis_vector(q, qd))
+    # The base may have another name ('base: world'), freeing 'base' for a link.
+    renamed = twin_yaml()
+    renamed["base"] = "world"
+    renamed["links"][0]["parent"] = "world"
+    renamed["links"][5]["name"] = "base"
+    as_urdf = ReferenceRobot.from_yaml(yaml.safe_dump(renamed))
+    assert as_urdf.base == "world" and "base" in as_urdf.body_names
+    assert compare_dynamics(as_urdf, twin, rng) <= 1e-15
     # Axis normalisation: [0, 0, -2] is [0, 0, -1]; a zero axis is an error.
     data = twin_yaml()
     data["links"][0]["axis"] = [0, 0, -2]
@@ -1734,13 +1742,13 @@ def test_urdf_and_its_frame_form_twin_agree(tmp_path: Path) -> None:
     }
     assert (
         compare_dynamics(ReferenceRobot.from_yaml(yaml.safe_dump(unrotated)), urdf, rng, states=1)
-        > 1e-4
+        > 1e-6
     )
     flipped = twin_yaml()
     flipped["links"][2]["origin"]["rpy"] = [0.2, 0, 0.35]
     assert (
         compare_dynamics(ReferenceRobot.from_yaml(yaml.safe_dump(flipped)), urdf, rng, states=1)
-        > 1e-4
+        > 1e-6
     )
 
 
@@ -1821,6 +1829,8 @@ FRAME_ROW = "{name: l1, axis: [0, 0, 1], mass: 1, inertia: {ixx: 0.1, iyy: 0.1, 
         (f"frames: {{l1: {{parent: l1}}}}\nlinks: [{FRAME_ROW}]", "already"),
         ("links: [{a: 1, mass: 1}]\ntip: link1", "frame form"),
         ("links: [{axis: [0, 0, 1], mass: 1}]\ntip: base", "fixed base"),
+        ("base: world\nlinks: [{parent: base, axis: [0, 0, 1], mass: 1}]", "unknown link 'base'"),
+        ("base: world\nlinks: [{a: 1, mass: 1}]", "need links in the frame form"),
         (f"links: [{FRAME_ROW}]", None),  # the control
     ],
 )

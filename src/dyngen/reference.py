@@ -163,9 +163,9 @@ base is ``base``), ``joint`` (revolute | continuous | prismatic | fixed),
 ``origin: {xyz, rpy}`` (default 0), ``axis`` (default ``[0, 0, 1]``, normalised;
 zero is an error), ``mimic: {joint, multiplier, offset}`` (ignored on a fixed
 joint), ``limits: {q: [lower, upper], qd, qdd}`` (checked, not used), and the
-inertial, motor and friction keys as above; top level ``tip: LINK``,
-``lock: {JOINT: value}`` and ``frames: {NAME: {parent, xyz, rpy}}`` (``frames``
-also for DH files).  Origins, axes and mimic maps take numbers only (no
+inertial, motor and friction keys as above; top level ``base: NAME`` (the base
+link's name, default ``base``), ``tip: LINK``, ``lock: {JOINT: value}`` and
+``frames: {NAME: {parent, xyz, rpy}}`` (``frames`` also for DH files).  Origins, axes and mimic maps take numbers only (no
 parameters).  Errors name the entry and suggest the closest known name.
 
 URDF (:meth:`ReferenceRobot.from_urdf`, or :meth:`ReferenceRobot.from_file` for a
@@ -224,7 +224,7 @@ _FD_WEIGHTS = np.array([1.0, -8.0, 8.0, -1.0]) / 12.0
 _CONVENTIONS = ("standard", "modified")
 _JOINTS = ("revolute", "prismatic")
 _TOP_KEYS = frozenset(
-    {"name", "convention", "gravity", "parameters", "links", "frames", "tip", "lock"}
+    {"name", "convention", "gravity", "parameters", "links", "frames", "tip", "lock", "base"}
 )
 _LINK_KEYS = frozenset(
     {
@@ -1255,8 +1255,11 @@ class ReferenceRobot:
                     "(origin/axis/parent/mimic or joint fixed/continuous); write 'convention: "
                     "frames' or leave it out"
                 )
+            base = data.get("base", _BASE)
+            if not isinstance(base, str) or not base:
+                raise ValueError(f"base: the base link's name must be a string, got {base!r}")
             bodies = []
-            previous = _BASE
+            previous = base
             for k, row in enumerate(rows):
                 bodies.append(_parse_frame_link(row, k, previous, strict, number))
                 previous = bodies[-1].name
@@ -1266,10 +1269,11 @@ class ReferenceRobot:
                 "frames",
                 tip=None if tip is None else str(tip),
                 lock={**_parse_lock(data.get("lock")), **(lock or {})},
+                base=base,
                 **common,
             )
-        if "tip" in data or "lock" in data:
-            raise ValueError("'tip' and 'lock' need links in the frame form, not DH rows")
+        if "tip" in data or "lock" in data or "base" in data:
+            raise ValueError("'tip', 'lock' and 'base' need links in the frame form, not DH rows")
         links = []
         for i, row in enumerate(rows):
             what = f"links[{i}]"
