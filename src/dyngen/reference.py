@@ -165,8 +165,9 @@ zero is an error), ``mimic: {joint, multiplier, offset}`` (ignored on a fixed
 joint), ``limits: {q: [lower, upper], qd, qdd}`` (checked, not used), and the
 inertial, motor and friction keys as above; top level ``base: NAME`` (the base
 link's name, default ``base``), ``tip: LINK``, ``lock: {JOINT: value}`` and
-``frames: {NAME: {parent, xyz, rpy}}`` (``frames`` also for DH files).  Origins, axes and mimic maps take numbers only (no
-parameters).  Errors name the entry and suggest the closest known name.
+``frames: {NAME: {parent, xyz, rpy}}`` (``frames`` also for DH files).  Origins,
+axes and mimic maps take numbers only (no parameters).  Errors name the entry and
+suggest the closest known name.
 
 URDF (:meth:`ReferenceRobot.from_urdf`, or :meth:`ReferenceRobot.from_file` for a
 ``.urdf`` file or text starting with ``<``): read with :mod:`xml.parsers.expat`
