@@ -106,6 +106,57 @@ def compare(
     return worst
 
 
+def tree_urdf(data: dict) -> str:
+    """A frame-form robot dict (e.g. :func:`dyngen.testing.random_tree_dict`, numbers only,
+    no parameters, motors or friction) written as URDF text, for Pinocchio to read."""
+
+    def vec(values) -> str:
+        return " ".join(repr(float(v)) for v in values)
+
+    base = data.get("base", "base")
+    parts = [f'<robot name="{data.get("name", "robot")}">', f'<link name="{base}"/>']
+    previous = base
+    for k, entry in enumerate(data["links"]):
+        name = entry.get("name", f"link{k + 1}")
+        inertia = entry.get("inertia", {})
+        moments = " ".join(
+            f'{key}="{float(inertia.get(key, 0))!r}"'
+            for key in ("ixx", "ixy", "ixz", "iyy", "iyz", "izz")
+        )
+        parts.append(
+            f'<link name="{name}"><inertial><origin xyz="{vec(entry.get("com", [0, 0, 0]))}"/>'
+            f'<mass value="{float(entry.get("mass", 0))!r}"/><inertia {moments}/></inertial></link>'
+        )
+        origin = entry.get("origin", {})
+        mimic = entry.get("mimic")
+        parts.append(
+            f'<joint name="{entry.get("joint_name", f"joint{k + 1}")}" type="{entry.get("joint", "revolute")}">'
+            f'<parent link="{entry.get("parent", previous)}"/><child link="{name}"/>'
+            f'<origin xyz="{vec(origin.get("xyz", [0, 0, 0]))}" rpy="{vec(origin.get("rpy", [0, 0, 0]))}"/>'
+            f'<axis xyz="{vec(entry.get("axis", [0, 0, 1]))}"/>'
+            '<limit lower="-10" upper="10" effort="1" velocity="1"/>'
+            + (
+                f'<mimic joint="{mimic["joint"]}" multiplier="{float(mimic.get("multiplier", 1))!r}" '
+                f'offset="{float(mimic.get("offset", 0))!r}"/>'
+                if mimic
+                else ""
+            )
+            + "</joint>"
+        )
+        previous = name
+    return "\n".join([*parts, "</robot>"])
+
+
+def compare_text(urdf: str, states: int = 3, seed: int = 0) -> dict[str, float]:
+    """:func:`compare` for URDF text (written to a temporary file)."""
+    import tempfile
+
+    with tempfile.TemporaryDirectory() as folder:
+        path = Path(folder) / "robot.urdf"
+        path.write_text(urdf, encoding="utf-8")
+        return compare(path, states=states, seed=seed)
+
+
 CASES = [  # (URDF, tip, frame to compare: default the tip, else the last link)
     ("panda_description/urdf/panda.urdf", None, "panda_hand"),
     ("panda_description/urdf/panda.urdf", "panda_hand", None),

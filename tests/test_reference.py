@@ -1985,8 +1985,9 @@ def test_random_trees_are_valid_and_physical() -> None:
 # ---------------------------------------------------------------------------
 
 
-def pinocchio_bench():
-    """bench/reference_vs_pinocchio.py, or a skip naming the packages it needs."""
+def pinocchio_bench(robots: bool = True):
+    """(bench/reference_vs_pinocchio.py, example-robot-data's robots/ folder or None),
+    or a skip naming the packages it needs."""
     pytest.importorskip("pinocchio", reason="needs Pinocchio: pip install pin")
     from conftest import load_module
 
@@ -1994,7 +1995,7 @@ def pinocchio_bench():
         Path(__file__).resolve().parent.parent / "bench" / "reference_vs_pinocchio.py"
     )
     try:
-        return bench, bench.robots_dir()
+        return bench, bench.robots_dir() if robots else None
     except SystemExit:
         pytest.skip("needs public URDFs: pip install example-robot-data")
 
@@ -2028,3 +2029,15 @@ def test_the_generator_moved_to_dyngen_testing_keeps_its_old_names() -> None:
     assert dyngen.reference.random_robot_dict is random_robot_dict
     with pytest.raises(AttributeError):
         dyngen.reference.random_robot_json  # noqa: B018  (a name that never existed)
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_random_trees_agree_with_pinocchio(seed: int) -> None:
+    """Random trees (random parents, rpy, unit axes, prismatic joints, fixed joints carrying
+    mass, a mimic joint for even seeds) written as URDF and read by both."""
+    bench, _ = pinocchio_bench(robots=False)
+    data = random_robot_dict(np.random.default_rng(seed), 5, "frames", mimic=seed % 2 == 0)
+    errors = bench.compare_text(bench.tree_urdf(data), states=2, seed=seed)
+    assert errors["B"] <= 1e-13 and errors["G"] <= 1e-13, errors
+    assert max(errors["c"], errors["C"], errors["tau"], errors["Jdot_qd"]) <= 1e-10, errors
+    assert max(errors["pose"], errors["J"], errors["J_local"]) <= 1e-13, errors
