@@ -1556,6 +1556,14 @@ def test_tip_and_lock_hold_joints_whose_bodies_still_count() -> None:
         yaml.safe_dump(freeze(data, {"ja2": -0.25, "jb1": 0, "jb2": 0.05, "jb3": 0}))
     )
     assert compare_dynamics(held, fixed2, rng) <= 1e-11
+    # Links listed tip first: the path's joints are still numbered base first; without a tip
+    # siblings follow the file order (a1's children are now a2 before b1).
+    backwards = dict(data, links=data["links"][::-1])
+    text_back = yaml.safe_dump(backwards) + "tip: a3\nlock: {jb1: 0.3}\n"
+    assert compare_dynamics(ReferenceRobot.from_yaml(text_back), chain, rng) <= 1e-11
+    assert ReferenceRobot.from_yaml(yaml.safe_dump(backwards)).joint_names == (
+        "ja1", "ja2", "ja3", "jb1", "jb3",
+    )  # fmt: skip
     # Negative controls: the held bodies' mass matters; the lock value matters.
     light = dict(
         data, links=[dict(e, mass=0) if e["name"].startswith("b") else e for e in data["links"]]
