@@ -16,7 +16,6 @@ import click
 from . import __version__, pipeline
 from .emit import CODE_TARGETS, Target
 from .errors import Diagnostic, InputError
-from .load import load_robot
 from .pipeline import AUTO, GenerateConfig, generate_sources
 
 EXIT_INVALID = 1
@@ -52,6 +51,32 @@ def _run(action) -> None:
             err=True,
         )
         sys.exit(EXIT_INTERNAL)
+
+
+def _prefix_option(command):
+    return click.option(
+        "--prefix",
+        default=None,
+        help="Name for a URDF robot whose <robot name> is not a C identifier.",
+    )(command)
+
+
+def _tree_options(command):
+    """--tip LINK and --lock JOINT=VALUE: which joints of a tree are the degrees of freedom."""
+    command = click.option(
+        "--lock",
+        "lock",
+        multiple=True,
+        metavar="JOINT=VALUE",
+        help="Hold a joint at VALUE (rad or m) instead of making it a degree of freedom (repeatable).",
+    )(command)
+    return click.option(
+        "--tip",
+        default=None,
+        metavar="LINK",
+        help="Degrees of freedom: only the movable joints from the base to LINK; the others are held "
+        "(their links stay as rigid mass).",
+    )(command)
 
 
 @click.group(context_settings={"help_option_names": ["-h", "--help"]})
@@ -125,6 +150,7 @@ def main() -> None:
 @click.option("--strict", is_flag=True, help="Treat warnings about the robot file as errors.")
 @click.option("--quiet", "-q", is_flag=True, help="Print nothing but problems.")
 @click.option("--verbose", "-v", is_flag=True, help="Print the time of every stage.")
+@_tree_options
 def generate(
     robot_file: Path,
     targets: tuple[str, ...],
@@ -138,6 +164,8 @@ def generate(
     strict: bool,
     quiet: bool,
     verbose: bool,
+    tip: str | None,
+    lock: tuple[str, ...],
 ) -> None:
     """Write <name>_dynamics.h/.c (target c) and <name>_dynamics.py (target numpy).
 
@@ -153,7 +181,7 @@ def generate(
     def action() -> None:
         from . import files as output_files
 
-        loaded = _load(robot_file, strict)
+        loaded = _load(robot_file, strict, tip, lock, prefix)
         config = GenerateConfig(
             targets=tuple(Target(t) for t in targets) or CODE_TARGETS,
             prefix=prefix,
@@ -195,17 +223,22 @@ def generate(
 @main.command()
 @click.argument("robot_file", type=click.Path(dir_okay=False, path_type=Path))
 @click.option("--strict", is_flag=True, help="Treat warnings as errors.")
-def validate(robot_file: Path, strict: bool) -> None:
+@_prefix_option
+@_tree_options
+def validate(
+    robot_file: Path, strict: bool, prefix: str | None, tip: str | None, lock: tuple[str, ...]
+) -> None:
     """Check a robot description and print a one-line summary."""
 
     def action() -> None:
         from .derive import derive
 
-        robot = _load(robot_file, strict).robot
+        robot = _load(robot_file, strict, tip, lock, prefix).robot
         _warn(pipeline.mass_matrix_warnings(robot, derive(robot)), strict)
-        joints = "".join("R" if link.joint.value == "revolute" else "P" for link in robot.links)
+        joints = "".join("R" if joint.value == "revolute" else "P" for joint in robot.joints)
+        form = f"{robot.convention.value} DH" if robot.convention.is_dh else "joint frames"
         click.echo(
-            f"{robot_file}: {robot.name}: {robot.dof} DOF ({joints}), {robot.convention.value} DH, "
+            f"{robot_file}: {robot.name}: {robot.dof} DOF ({joints}), {form}, "
             f"total mass {robot.total_mass:.6g} kg"
         )
 
@@ -220,7 +253,18 @@ def validate(robot_file: Path, strict: bool) -> None:
 @click.option("--timings", is_flag=True, help="Show the derivation time per stage.")
 @click.option("--json", "as_json", is_flag=True, help="Print the information as JSON, for scripts.")
 @click.option("--strict", is_flag=True, help="Treat warnings as errors.")
-def info(robot_file: Path, base: bool, timings: bool, as_json: bool, strict: bool) -> None:
+@_prefix_option
+@_tree_options
+def info(
+    robot_file: Path,
+    base: bool,
+    timings: bool,
+    as_json: bool,
+    strict: bool,
+    prefix: str | None,
+    tip: str | None,
+    lock: tuple[str, ...],
+) -> None:
     """Show the robot as a table and what each generated function costs."""
 
     def action() -> None:
@@ -230,7 +274,7 @@ def info(robot_file: Path, base: bool, timings: bool, as_json: bool, strict: boo
         from .progress import Stages
         from .report import format_info, robot_info
 
-        robot = _load(robot_file, strict).robot
+        robot = _load(robot_file, strict, tip, lock, prefix).robot
         stages = Stages()
         unit = code_unit(robot, GenerateConfig(targets=()), stages)  # counts only, no source
         data = robot_info(robot, unit, stages.times if timings else None, base)
@@ -249,7 +293,16 @@ def info(robot_file: Path, base: bool, timings: bool, as_json: bool, strict: boo
     help="Random states to compare at.",
 )
 @click.option("--seed", default=0, show_default=True, help="Seed of the random states.")
-def check(robot_file: Path, states: int, seed: int) -> None:
+@_prefix_option
+@_tree_options
+def check(
+    robot_file: Path,
+    states: int,
+    seed: int,
+    prefix: str | None,
+    tip: str | None,
+    lock: tuple[str, ...],
+) -> None:
     """Compile the generated C here and compare it with the independent numeric Lagrangian.
 
     Prints the worst error of every function and PASS or FAIL; exit status 0 or 1.
@@ -258,7 +311,7 @@ def check(robot_file: Path, states: int, seed: int) -> None:
     def action() -> None:
         from .check import CompileError, check_robot
 
-        robot = _load(robot_file, False).robot
+        robot = _load(robot_file, False, tip, lock, prefix).robot
         sources = generate_sources(robot, GenerateConfig(targets=(Target.C,)))
         try:
             result = check_robot(robot_file, robot, sources, states, seed)
@@ -290,14 +343,24 @@ def check(robot_file: Path, states: int, seed: int) -> None:
     show_default=True,
     help="PNG file to write.",
 )
-def show(robot_file: Path, q_text: str | None, output: Path) -> None:
+@_prefix_option
+@_tree_options
+def show(
+    robot_file: Path,
+    q_text: str | None,
+    output: Path,
+    prefix: str | None,
+    tip: str | None,
+    lock: tuple[str, ...],
+) -> None:
     """Draw the chain at a configuration: links, frames, joint axes, centres of mass, gravity."""
 
     def action() -> None:
         from .show import show as draw
 
         try:
-            path = draw(robot_file, q_text, output)
+            robot = _load(robot_file, False, tip, lock, prefix).robot
+            path = draw(robot_file, q_text, output, robot)
         except ValueError as exc:
             raise click.BadParameter(str(exc), param_hint="--q") from exc
         except ImportError as exc:
@@ -329,8 +392,19 @@ def _warn(warnings: list[Diagnostic], strict: bool) -> None:
     _report(warnings)
 
 
-def _load(robot_file: Path, strict: bool):
-    loaded = load_robot(robot_file)
+def _load(
+    robot_file: Path,
+    strict: bool,
+    tip: str | None = None,
+    lock: tuple[str, ...] = (),
+    prefix: str | None = None,
+):
+    """The robot of a URDF or robot YAML file (see :mod:`dyngen.frontend`); warnings reported."""
+    from .frontend import load_robot_file, parse_lock
+
+    loaded = load_robot_file(
+        robot_file, str(robot_file), tip, parse_lock(lock, str(robot_file)), prefix
+    )
     if strict and loaded.warnings:
         raise InputError(
             [

@@ -25,6 +25,7 @@ from .model import (
     Convention,
     Friction,
     JointType,
+    Limits,
     Link,
     Matrix3,
     Motor,
@@ -48,8 +49,22 @@ MAX_NODES = 100_000  # node visits, aliases counted each time: refuses alias "bo
 MAX_LINKS = 100
 DEFAULT_GRAVITY: Vector3 = (0.0, 0.0, -9.81)
 
-ROBOT_KEYS = ("name", "convention", "gravity", "parameters", "links")
-LINK_KEYS = ("joint", "a", "alpha", "d", "theta", "mass", "com", "inertia", "motor", "friction")
+ROBOT_KEYS = ("name", "convention", "gravity", "parameters", "links", "tip", "lock", "frames")
+DH_KEYS = ("a", "alpha", "d", "theta")
+FRAME_KEYS = ("parent", "origin", "axis", "mimic")
+NAME_KEYS = ("name", "joint_name", "limits")
+LINK_KEYS = (
+    "joint",
+    *DH_KEYS,
+    "mass",
+    "com",
+    "inertia",
+    "motor",
+    "friction",
+    *NAME_KEYS,
+    *FRAME_KEYS,
+)
+FRAME_JOINTS = ("revolute", "continuous", "prismatic", "fixed")
 MOTOR_KEYS = ("inertia", "gear_ratio")
 FRICTION_KEYS = ("viscous", "coulomb")
 INERTIA_KEYS = ("ixx", "iyy", "izz", "ixy", "ixz", "iyz")
@@ -120,8 +135,16 @@ def load_robot(path: str | Path, display_name: str | None = None) -> LoadResult:
     return parse_robot(read_input(Path(path), name, "the file"), name)
 
 
-def parse_robot(data: bytes | str, file: str = "<robot>") -> LoadResult:
-    """Validate a robot description given as text (see :func:`load_robot`)."""
+def parse_robot(
+    data: bytes | str,
+    file: str = "<robot>",
+    tip: str | None = None,
+    lock: dict[str, float] | None = None,
+) -> LoadResult:
+    """Validate a robot description given as text (see :func:`load_robot`).
+
+    ``tip`` and ``lock`` (the command line's) override the file's ``tip:`` and ``lock:``.
+    """
     diag = Collector(file)
     if isinstance(data, str):
         data = data.encode()
@@ -166,7 +189,7 @@ def parse_robot(data: bytes | str, file: str = "<robot>") -> LoadResult:
     except RecursionError as exc:
         diag.error(1, 1, "", "the document is nested too deeply")
         raise InputError(diag.items) from exc
-    reader = _Reader(diag)
+    reader = _Reader(diag, tip, lock or {})
     robot = reader.robot(root, file)
     if diag.errors or robot is None:
         raise InputError(sorted(diag.errors) + sorted(diag.warnings))
@@ -191,8 +214,12 @@ class _TooLarge(Exception):
 class _Reader:
     """Walks the composed node tree, reporting problems into a :class:`Collector`."""
 
-    def __init__(self, diag: Collector):
+    def __init__(
+        self, diag: Collector, tip: str | None = None, lock: dict[str, float] | None = None
+    ):
         self.diag = diag
+        self.cli_tip = tip
+        self.cli_lock = dict(lock or {})
         self.visits = 0
         self.parameters: dict[str, Parameter] = {}
         self.parameter_nodes: dict[str, yaml.Node] = {}
@@ -364,6 +391,23 @@ class _Reader:
         gravity = DEFAULT_GRAVITY
         if "gravity" in entries:
             gravity = self.vector3(entries["gravity"], "gravity", "the gravity vector (m/s^2)")
+        if self._is_frame_form(entries.get("links"), entries.get("convention"), convention):
+            return self._frame_robot(entries, name, gravity, file)
+        for key in ("tip", "lock", "frames"):
+            if key in entries:
+                self.error(
+                    entries[key],
+                    key,
+                    f"'{key}' applies to robots given by joint frames (origin/axis/parent), not to a DH table",
+                )
+        if self.cli_tip is not None or self.cli_lock:
+            self.diag.error(
+                1,
+                1,
+                "--tip" if self.cli_tip is not None else "--lock",
+                "--tip and --lock apply to robots given by joint frames "
+                "(URDF or the YAML frame form), not to a DH table",
+            )
         links = self._links(entries.get("links"))
         if name is None or convention is None or gravity is None or links is None:
             return None
@@ -511,10 +555,36 @@ class _Reader:
             if "friction" in entries
             else False
         )
-        values = [joint, mass, com, inertia, motor, friction, *lengths.values(), *angles.values()]
+        if "mimic" in entries:
+            self.error(
+                entries["mimic"],
+                f"{path}.mimic",
+                "mimic joints need the joint-frame form (origin/axis/parent), not a DH row",
+            )
+            return None
+        names = {
+            k: self._text(entries[k], f"{path}.{k}", "a name") if k in entries else ""
+            for k in ("name", "joint_name")
+        }
+        limits = self._limits(entries["limits"], f"{path}.limits") if "limits" in entries else False
+        values = [
+            joint,
+            mass,
+            com,
+            inertia,
+            motor,
+            friction,
+            limits,
+            *names.values(),
+            *lengths.values(),
+            *angles.values(),
+        ]
         if any(v is None for v in values):
             return None
         return Link(
+            name=names["name"],  # type: ignore[arg-type]
+            joint_name=names["joint_name"],  # type: ignore[arg-type]
+            limits=limits or None,  # type: ignore[arg-type]
             joint=joint,
             a=lengths["a"],
             alpha=angles["alpha"],
@@ -693,24 +763,382 @@ class _Reader:
         return m
 
     def _check_inertia(self, node: yaml.Node, path: str, m: Matrix3) -> None:
-        moments = principal_moments(tuple(tuple(default_value(v) for v in row) for row in m))
-        scale = max(abs(x) for x in moments) or 1.0
-        if moments[0] < -1e-9 * scale:
+        error, warning = inertia_problems(m)
+        if error:
+            self.error(node, path, error)
+        elif warning:
+            self.warning(node, path, warning)
+
+    # -- the joint-frame form (trees, URDF-style joints) ---------------------------------
+    def _is_frame_form(self, links: yaml.Node | None, convention_node, convention) -> bool:
+        """True when the links are given by joint frames; mixing with DH rows is an error."""
+        if not isinstance(links, yaml.SequenceNode):
+            return convention is Convention.FRAMES
+        kinds = []
+        for item in links.value:
+            if not isinstance(item, yaml.MappingNode):
+                kinds.append(None)
+                continue
+            keys = {str(k.value): v for k, v in item.value if isinstance(k, yaml.ScalarNode)}
+            joint = keys.get("joint")
+            frame = any(k in keys for k in ("origin", "axis", "parent")) or (
+                isinstance(joint, yaml.ScalarNode) and joint.value in ("fixed", "continuous")
+            )
+            dh = any(k in keys for k in DH_KEYS)
+            kinds.append("frame" if frame else "dh" if dh else None)
+        frame_form = convention is Convention.FRAMES or "frame" in kinds
+        if (
+            frame_form
+            and convention_node is not None
+            and convention is not None
+            and convention.is_dh
+        ):
             self.error(
-                node,
-                path,
-                f"the inertia tensor has a negative principal moment {moments[0]:.6g} kg m^2 "
-                "(it must be positive semi-definite)",
+                convention_node,
+                "convention",
+                f"convention '{convention.value}' is a DH convention, but links are given by joint "
+                "frames (origin/axis/parent/joint fixed or continuous); write 'convention: frames' or leave it out",
             )
-            return
-        a, b, c = moments
-        if c > a + b + 1e-9 * scale:
-            self.warning(
-                node,
-                path,
-                f"principal moments {a:.6g}, {b:.6g}, {c:.6g} kg m^2 violate the triangle inequality "
-                "(no physical body has them; several published parameter sets do)",
+        if frame_form:
+            for i, (item, kind) in enumerate(zip(links.value, kinds, strict=True)):
+                if kind != "dh":
+                    continue
+                if "frame" not in kinds:
+                    self.error(
+                        item,
+                        f"links[{i}]",
+                        "a DH row (a, alpha, d, theta) under 'convention: frames'; "
+                        "give the joint by origin: {xyz, rpy}, axis and parent instead",
+                    )
+                    continue
+                first = kinds.index("frame")
+                self.error(
+                    item,
+                    f"links[{i}]",
+                    f"this entry is a DH row (a, alpha, d, theta) but links[{first}] is given by its joint "
+                    "frame (origin/axis/parent); all links of a file use one form: DH rows, or joint frames",
+                )
+        return frame_form
+
+    def _text(self, node: yaml.Node, path: str, what: str) -> str | None:
+        text = self.scalar_text(node, path, what)
+        if text is not None and not text.strip():
+            self.error(node, path, f"empty {what}")
+            return None
+        return None if text is None else text.strip()
+
+    def _numbers(self, node: yaml.Node, path: str, count: int, what: str) -> list[Quantity] | None:
+        """``count`` plain numbers (no runtime parameters): joint geometry is constant."""
+        if not self._visit(node, path):
+            return None
+        if not isinstance(node, yaml.SequenceNode) or len(node.value) != count:
+            got = (
+                f"{len(node.value)} elements"
+                if isinstance(node, yaml.SequenceNode)
+                else _describe(node)
             )
+            self.error(node, path, f"expected {what} as a list of {count} numbers, got {got}")
+            return None
+        values = [
+            self.number(item, f"{path}[{k}]", "a number") for k, item in enumerate(node.value)
+        ]
+        return None if any(v is None for v in values) else values  # type: ignore[return-value]
+
+    def _origin(self, node: yaml.Node, path: str):
+        entries = self.mapping(
+            node, path, ("xyz", "rpy"), (), "the joint origin: {xyz: [x, y, z], rpy: [r, p, y]}"
+        )
+        if entries is None:
+            return None
+        zero = Quantity(0.0, Fraction(0))
+        xyz = (
+            self._numbers(entries["xyz"], f"{path}.xyz", 3, "x, y, z in m")
+            if "xyz" in entries
+            else [zero] * 3
+        )
+        rpy = (
+            self._numbers(entries["rpy"], f"{path}.rpy", 3, "roll, pitch, yaw in rad")
+            if "rpy" in entries
+            else [zero] * 3
+        )
+        if xyz is None or rpy is None:
+            return None
+        return tuple(q.value for q in xyz), tuple(rpy)
+
+    def _limits(self, node: yaml.Node, path: str) -> Limits | None:
+        entries = self.mapping(
+            node, path, ("q", "qd", "qdd"), (), "limits: {q: [lower, upper], qd: v, qdd: a}"
+        )
+        if entries is None:
+            return None
+        lower = upper = velocity = acceleration = None
+        if "q" in entries:
+            pair = self._numbers(entries["q"], f"{path}.q", 2, "[lower, upper] in rad or m")
+            if pair is None:
+                return None
+            lower, upper = pair[0].value, pair[1].value
+            if lower > upper:
+                self.error(
+                    entries["q"],
+                    f"{path}.q",
+                    f"lower limit {lower!r} is above the upper limit {upper!r}",
+                )
+                return None
+        for key in ("qd", "qdd"):
+            if key in entries:
+                q = self.number(entries[key], f"{path}.{key}", "a limit")
+                if q is None:
+                    return None
+                if key == "qd":
+                    velocity = q.value
+                else:
+                    acceleration = q.value
+        return Limits(lower, upper, velocity, acceleration)
+
+    def _frame_robot(self, entries: dict[str, yaml.Node], name, gravity, file: str) -> Robot | None:
+        from .assemble import FrameRecord, LinkRecord, Options, assemble
+
+        links_node = entries.get("links")
+        if links_node is None or not self._visit(links_node, "links"):
+            return None
+        if not isinstance(links_node, yaml.SequenceNode) or not links_node.value:
+            self.error(links_node, "links", "expected a non-empty list of links (one per joint)")
+            return None
+        if len(links_node.value) > MAX_LINKS:
+            self.error(
+                links_node,
+                "links",
+                f"{len(links_node.value)} links; at most {MAX_LINKS} are supported",
+            )
+            return None
+        link_records = [LinkRecord("base", None, (*_where(links_node), "links"))]
+        joint_records = []
+        previous = "base"
+        ok = True
+        for i, item in enumerate(links_node.value):
+            pair = self._frame_link(item, f"links[{i}]", i, previous)
+            if pair is None:
+                ok = False
+                previous = f"link{i + 1}"
+                continue
+            link_records.append(pair[0])
+            joint_records.append(pair[1])
+            previous = pair[0].name
+        tip = self.cli_tip
+        tip_where = (1, 1, "--tip")
+        if "tip" in entries:
+            text = self._text(entries["tip"], "tip", "a link name")
+            if tip is None and text is not None:
+                tip, tip_where = text, (*_where(entries["tip"]), "tip")
+        lock: dict[str, float] = {}
+        lock_where = {}
+        if "lock" in entries:
+            node = entries["lock"]
+            if self._visit(node, "lock") and isinstance(node, yaml.MappingNode):
+                for key_node, value_node in node.value:
+                    joint = str(key_node.value)
+                    q = self.number(value_node, f"lock.{joint}", "a joint value in rad or m")
+                    if q is not None:
+                        lock[joint] = q.value
+                        lock_where[joint] = (*_where(key_node), f"lock.{joint}")
+            else:
+                self.error(
+                    node,
+                    "lock",
+                    f"expected a mapping of joint names to values, got {_describe(node)}",
+                )
+        for joint, value in self.cli_lock.items():
+            lock[joint] = value
+            lock_where[joint] = (1, 1, "--lock")
+        frames = []
+        if "frames" in entries:
+            node = entries["frames"]
+            if self._visit(node, "frames") and isinstance(node, yaml.MappingNode):
+                for key_node, value_node in node.value:
+                    fname = str(key_node.value)
+                    path = f"frames.{fname}"
+                    fe = self.mapping(
+                        value_node,
+                        path,
+                        ("parent", "xyz", "rpy"),
+                        ("parent",),
+                        "a frame: {parent, xyz, rpy}",
+                    )
+                    if fe is None or "parent" not in fe:
+                        ok = False
+                        continue
+                    parent = self._text(fe["parent"], f"{path}.parent", "a link name")
+                    origin = self._origin(value_node, path) if False else None
+                    zero = Quantity(0.0, Fraction(0))
+                    xyz = (
+                        self._numbers(fe["xyz"], f"{path}.xyz", 3, "x, y, z in m")
+                        if "xyz" in fe
+                        else [zero] * 3
+                    )
+                    rpy = (
+                        self._numbers(fe["rpy"], f"{path}.rpy", 3, "roll, pitch, yaw in rad")
+                        if "rpy" in fe
+                        else [zero] * 3
+                    )
+                    del origin
+                    if parent is None or xyz is None or rpy is None:
+                        ok = False
+                        continue
+                    frames.append(
+                        FrameRecord(
+                            fname,
+                            parent,
+                            (*_where(key_node), path),
+                            tuple(q.value for q in xyz),
+                            tuple(rpy),
+                        )
+                    )  # type: ignore[arg-type]
+            else:
+                self.error(
+                    node,
+                    "frames",
+                    f"expected a mapping of frame names to {{parent, xyz, rpy}}, got {_describe(node)}",
+                )
+        if not ok or name is None or gravity is None:
+            return None
+        options = Options(tip, lock, tip_where, lock_where)
+        robot = assemble(
+            name,
+            link_records,
+            joint_records,
+            self.diag,
+            gravity=gravity,
+            parameters=tuple(self.parameters.values()),
+            source=file,
+            options=options,
+            frames=frames,
+        )
+        if robot is None:
+            return None
+        for parameter in robot.parameters:
+            if parameter.name not in self.used_parameters:
+                self.warning(
+                    self.parameter_nodes[parameter.name],
+                    f"parameters.{parameter.name}",
+                    "parameter is declared but never used",
+                )
+        return robot
+
+    def _frame_link(self, node: yaml.Node, path: str, i: int, previous: str):
+        """(LinkRecord, JointRecord) of one entry of the joint-frame form."""
+        from .assemble import Inertial, JointRecord, LinkRecord, MimicRecord
+
+        allowed = tuple(k for k in LINK_KEYS if k not in DH_KEYS)
+        entries = self.mapping(
+            node, path, allowed, ("joint",), "one link: joint frame and inertial data"
+        )
+        if entries is None:
+            return None
+        where = (*_where(node), path)
+        fields = {}
+        kind = None
+        if "joint" in entries:
+            kind = self._text(entries["joint"], f"{path}.joint", "a joint type")
+            fields["type"] = (*_where(entries["joint"]), f"{path}.joint")
+        names = {}
+        for key, default in (
+            ("name", f"link{i + 1}"),
+            ("joint_name", f"joint{i + 1}"),
+            ("parent", previous),
+        ):
+            names[key] = (
+                self._text(entries[key], f"{path}.{key}", "a name") if key in entries else default
+            )
+            if key in entries:
+                fields[{"parent": "parent", "name": "child", "joint_name": "name"}[key]] = (
+                    *_where(entries[key]),
+                    f"{path}.{key}",
+                )
+        origin = (
+            self._origin(entries["origin"], f"{path}.origin")
+            if "origin" in entries
+            else ((0.0,) * 3, (Quantity(0.0, Fraction(0)),) * 3)
+        )
+        axis = (0.0, 0.0, 1.0)
+        if "axis" in entries:
+            values = self._numbers(entries["axis"], f"{path}.axis", 3, "the joint axis [x, y, z]")
+            axis = None if values is None else tuple(q.value for q in values)  # type: ignore[assignment]
+            fields["axis"] = (*_where(entries["axis"]), f"{path}.axis")
+        mimic = None
+        if "mimic" in entries:
+            me = self.mapping(
+                entries["mimic"],
+                f"{path}.mimic",
+                ("joint", "multiplier", "offset"),
+                ("joint",),
+                "a mimic: {joint, multiplier, offset}",
+            )
+            if me is None or "joint" not in me:
+                return None
+            target = self._text(me["joint"], f"{path}.mimic.joint", "a joint name")
+            mult = (
+                self.number(me["multiplier"], f"{path}.mimic.multiplier")
+                if "multiplier" in me
+                else Quantity(1.0)
+            )
+            off = (
+                self.number(me["offset"], f"{path}.mimic.offset")
+                if "offset" in me
+                else Quantity(0.0)
+            )
+            if target is None or mult is None or off is None:
+                return None
+            if kind != "fixed":
+                mimic = MimicRecord(
+                    target, mult.value, off.value, (*_where(me["joint"]), f"{path}.mimic.joint")
+                )
+        limits = self._limits(entries["limits"], f"{path}.limits") if "limits" in entries else False
+        mass = 0.0
+        if "mass" in entries:
+            mass = self.scalar(entries["mass"], f"{path}.mass", "a mass in kg")
+            if mass is not None and default_value(mass) < 0:
+                self.error(
+                    entries["mass"],
+                    f"{path}.mass",
+                    f"mass is {default_value(mass):g} kg; it must be >= 0",
+                )
+                mass = None
+        com = (
+            self.vector3(entries["com"], f"{path}.com", "the centre of mass in link frame (m)")
+            if "com" in entries
+            else (0.0, 0.0, 0.0)
+        )
+        inertia = (
+            self._inertia(entries["inertia"], f"{path}.inertia")
+            if "inertia" in entries
+            else ((0.0,) * 3,) * 3
+        )
+        motor = self._motor(entries["motor"], f"{path}.motor") if "motor" in entries else False
+        friction = (
+            self._friction(entries["friction"], f"{path}.friction")
+            if "friction" in entries
+            else False
+        )
+        values = [kind, *names.values(), origin, axis, limits, mass, com, inertia, motor, friction]
+        if any(v is None for v in values):
+            return None
+        link = LinkRecord(names["name"], Inertial(mass, com, inertia), (*where[:2], path))  # type: ignore[arg-type]
+        joint = JointRecord(
+            name=names["joint_name"],  # type: ignore[arg-type]
+            type=kind,  # type: ignore[arg-type]
+            parent=names["parent"],  # type: ignore[arg-type]
+            child=names["name"],  # type: ignore[arg-type]
+            where=where,
+            xyz=origin[0],  # type: ignore[index]
+            rpy=origin[1],  # type: ignore[index]
+            axis=axis,  # type: ignore[arg-type]
+            mimic=mimic,
+            limits=limits or None,  # type: ignore[arg-type]
+            motor=motor or None,
+            friction=friction or None,  # type: ignore[arg-type]
+            fields=fields,
+        )
+        return link, joint
 
     def _check_downstream_mass(self, robot: Robot, links_node: yaml.Node) -> None:
         """A joint whose links, itself and all further out, carry no mass or inertia has no dynamics."""
@@ -724,6 +1152,25 @@ class _Reader:
                     f"joint {i + 1} has no dynamics (its rows of B are zero)",
                 )
                 return
+
+
+def inertia_problems(m: Matrix3) -> tuple[str | None, str | None]:
+    """(error, warning) about an inertia tensor: not positive semi-definite (an error), or
+    principal moments violating the triangle inequality (a warning); None where fine."""
+    moments = principal_moments(tuple(tuple(default_value(v) for v in row) for row in m))
+    scale = max(abs(x) for x in moments) or 1.0
+    if moments[0] < -1e-9 * scale:
+        return (
+            f"the inertia tensor has a negative principal moment {moments[0]:.6g} kg m^2 "
+            "(it must be positive semi-definite)"
+        ), None
+    a, b, c = moments
+    if c > a + b + 1e-9 * scale:
+        return None, (
+            f"principal moments {a:.6g}, {b:.6g}, {c:.6g} kg m^2 violate the triangle inequality "
+            "(no physical body has them; several published parameter sets do)"
+        )
+    return None, None
 
 
 def _massless(link: Link) -> bool:

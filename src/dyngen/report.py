@@ -42,17 +42,36 @@ def robot_info(
     links = []
     for i, link in enumerate(robot.links):
         inertia = [[default_value(v) for v in row] for row in link.inertia]
-        entry = {
-            "link": i + 1,
-            "joint": link.joint.value,
-            "a": _number_text(link.a),
-            "alpha": _angle_text(link.alpha),
-            "d": _number_text(link.d),
-            "theta": _angle_text(link.theta),
-            "mass": default_value(link.mass),
-            "com": [default_value(v) for v in link.com],
-            "principal_moments": list(principal_moments(tuple(tuple(r) for r in inertia))),
-        }
+        entry = {"link": i + 1, "joint": link.joint.value}
+        if link.frame is None:
+            entry.update(
+                a=_number_text(link.a),
+                alpha=_angle_text(link.alpha),
+                d=_number_text(link.d),
+                theta=_angle_text(link.theta),
+            )
+        else:
+            entry.update(
+                name=robot.link_name(i),
+                joint_name=robot.joint_name(i),
+                parent=robot.parents[i] + 1,
+                xyz=list(link.frame.translation),
+                rpy=list(link.frame.rpy),
+                axis=list(link.frame.axis),
+            )
+            if link.mimic is not None:
+                entry["mimic"] = {
+                    "link": link.mimic.master + 1,
+                    "multiplier": link.mimic.multiplier,
+                    "offset": link.mimic.offset,
+                }
+        entry.update(
+            {
+                "mass": default_value(link.mass),
+                "com": [default_value(v) for v in link.com],
+                "principal_moments": list(principal_moments(tuple(tuple(r) for r in inertia))),
+            }
+        )
         if link.motor is not None:
             entry["motor"] = {
                 "inertia": default_value(link.motor.inertia),
@@ -74,6 +93,10 @@ def robot_info(
         "parameters": {p.name: p.default for p in robot.parameters},
         "links": links,
     }
+    if not robot.convention.is_dh:
+        info["base"] = robot.base_name
+        info["coordinates"] = list(robot.joint_names)
+        info["notes"] = list(robot.notes)
     if unit is not None:
         info["functions"] = {
             f.spec.name: {
@@ -111,6 +134,8 @@ def format_info(info: dict) -> str:
             "runtime parameters: "
             + ", ".join(f"{k} = {v:g}" for k, v in info["parameters"].items())
         )
+    if "coordinates" in info:
+        return _format_frames(info, lines)
     header = (
         f"{'link':>4}  {'joint':<9} {'a [m]':>9} {'alpha':>8} {'d [m]':>9} {'theta':>8} {'mass [kg]':>10}  "
         f"{'com [m]':<28} principal moments [kg m^2]"
@@ -133,6 +158,49 @@ def format_info(info: dict) -> str:
             extras.append(f"friction F_v {link['friction']['viscous']:g}, F_c {fc[0]:g}/{fc[1]:g}")
         if extras:
             lines.append(f"{'':>6}{'; '.join(extras)}")
+    return _format_tail(info, lines)
+
+
+def _format_frames(info: dict, lines: list[str]) -> str:
+    """The link table of a robot given by joint frames (URDF or the YAML frame form)."""
+    lines[0] = lines[0].replace("frames DH", "joint frames")
+    lines.append(
+        "degrees of freedom: "
+        + ", ".join(f"q{k + 1} {name}" for k, name in enumerate(info["coordinates"]))
+    )
+    lines += [f"note: {n}" for n in info["notes"]]
+    lines += [
+        "",
+        f"{'link':>4}  {'name':<22} {'parent':>6}  {'joint':<22} {'type':<9} {'axis':<20} "
+        f"{'mass [kg]':>10}  {'com [m]':<28} principal moments [kg m^2]",
+    ]
+    for link in info["links"]:
+        com = "[" + ", ".join(f"{c:.4g}" for c in link["com"]) + "]"
+        axis = "[" + ", ".join(f"{c:.4g}" for c in link["axis"]) + "]"
+        moments = ", ".join(f"{m:.4g}" for m in link["principal_moments"])
+        parent = "base" if link["parent"] == 0 else str(link["parent"])
+        lines.append(
+            f"{link['link']:>4}  {link['name']:<22} {parent:>6}  {link['joint_name']:<22} "
+            f"{link['joint']:<9} {axis:<20} {link['mass']:>10.5g}  {com:<28} {moments}"
+        )
+        origin = ", ".join(f"{c:.6g}" for c in link["xyz"])
+        rpy = ", ".join(f"{c:.6g}" for c in link["rpy"])
+        extras = [f"origin xyz [{origin}] rpy [{rpy}]"]
+        if "mimic" in link:
+            m = link["mimic"]
+            extras.append(f"mimic: q = {m['multiplier']:g} q(link {m['link']}) + {m['offset']:g}")
+        if "motor" in link:
+            extras.append(
+                f"motor I_m {link['motor']['inertia']:g} kg m^2, k_r {link['motor']['gear_ratio']:g}"
+            )
+        if "friction" in link:
+            fc = link["friction"]["coulomb"]
+            extras.append(f"friction F_v {link['friction']['viscous']:g}, F_c {fc[0]:g}/{fc[1]:g}")
+        lines.append(f"{'':>6}{'; '.join(extras)}")
+    return _format_tail(info, lines)
+
+
+def _format_tail(info: dict, lines: list[str]) -> str:
     if "functions" in info:
         lines += [
             "",

@@ -421,7 +421,7 @@ def render(robot: Robot, q: Sequence[float] | np.ndarray, path: str | Path, titl
     return fig
 
 
-def show(robot_path: str | Path, q_text: str | None, output: str | Path) -> Path:
+def show(robot_path: str | Path, q_text: str | None, output: str | Path, robot=None) -> Path:
     """``dyngen show``: load the robot file, read q, write the picture; returns its path.
 
     Raises :class:`dyngen.errors.InputError` for an invalid robot file and ``ValueError``
@@ -429,7 +429,8 @@ def show(robot_path: str | Path, q_text: str | None, output: str | Path) -> Path
     """
     from .load import load_robot
 
-    robot = load_robot(robot_path).robot
+    if robot is None:
+        robot = load_robot(robot_path).robot
     q = parse_q(q_text, robot.dof)
     output = Path(output)
     render(robot, q, output)

@@ -1,5 +1,5 @@
 # A convention that does not exist.
-# expect: 4:13 convention unknown convention 'craig' (expected standard or modified)
+# expect: 4:13 convention unknown convention 'craig' (expected standard or modified or frames)
 name: arm
 convention: craig
 links:
