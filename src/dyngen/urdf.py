@@ -78,7 +78,14 @@ def parse_xml(data: bytes, diag: Collector) -> Element | None:
         return parser.CurrentLineNumber, parser.CurrentColumnNumber + 1
 
     def refuse_dtd(*_args) -> None:
-        line, col = where()
+        start = data.find(b"<!DOCTYPE")
+        if start >= 0:  # expat reports the end of the declaration's head; point at its start
+            line, col = (
+                data.count(b"\n", 0, start) + 1,
+                start - (data.rfind(b"\n", 0, start) + 1) + 1,
+            )
+        else:
+            line, col = where()
         diag.error(
             line,
             col,
@@ -144,9 +151,11 @@ def parse_xml(data: bytes, diag: Collector) -> Element | None:
     except _Refused:
         return None
     except expat.ExpatError as exc:
-        diag.error(
-            exc.lineno, exc.offset + 1, "", f"XML syntax error: {expat.ErrorString(exc.code)}"
-        )
+        message = f"XML syntax error: {expat.ErrorString(exc.code)}"
+        if exc.code == expat.errors.codes[expat.errors.XML_ERROR_TAG_MISMATCH] and stack:
+            open_el = stack[-1]
+            message += f" (<{open_el.tag}> opened on line {open_el.line} is not closed)"
+        diag.error(exc.lineno, exc.offset + 1, "", message)
         return None
     return root[0] if root else None
 
@@ -194,6 +203,8 @@ class _Reader:
         text = self.attr(el, name, required=default is None)
         if text is None:
             return default
+        if _XACRO_VALUE.search(text):
+            return None  # reported as a xacro leftover while parsing
         parts = text.split()
         if len(parts) != count:
             self.error(
@@ -320,18 +331,13 @@ class _Reader:
             target = self.name(mimic_el, "joint")
             mult = self.number(mimic_el, "multiplier", 1.0)
             off = self.number(mimic_el, "offset", 0.0)
-            if target is None or mult is None or off is None:
-                return None
-            mimic = MimicRecord(target, mult, off, self.at(mimic_el, "joint"))
-        if (
-            name is None
-            or kind is None
-            or len(links) < 2
-            or None in links.values()
-            or origin is None
-            or axis is None
-        ):
+            if target is not None and mult is not None and off is not None:
+                mimic = MimicRecord(target, mult, off, self.at(mimic_el, "joint"))
+        if name is None or kind is None or len(links) < 2 or None in links.values():
             return None
+        # bad numbers are already reported: the record still takes part in the structure checks
+        origin = origin or ((0.0, 0.0, 0.0), (Quantity(0.0),) * 3)
+        axis = axis or (0.0, 0.0, 1.0)
         if kind == "fixed":
             mimic = None  # a <mimic> on a fixed joint means nothing
         return JointRecord(

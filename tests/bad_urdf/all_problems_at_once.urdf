@@ -1,0 +1,29 @@
+<?xml version="1.0"?>
+<!-- expect: 7:7 link/inertial/mass/value mass is -2 kg | 14:7 link/inertial/inertia negative principal moment | 21:5 joint/axis/xyz expected 3 numbers (the axis x y z), got 2 | 23:3 joint/type unknown joint type 'prismatc'; did you mean 'prismatic'? -->
+<robot name="arm">
+  <link name="base"/>
+  <link name="l1">
+    <inertial>
+      <mass value="-2"/>
+      <inertia ixx="0.1" ixy="0" ixz="0" iyy="0.1" iyz="0" izz="0.1"/>
+    </inertial>
+  </link>
+  <link name="l2">
+    <inertial>
+      <mass value="1"/>
+      <inertia ixx="-0.1" ixy="0" ixz="0" iyy="0.1" iyz="0" izz="0.1"/>
+    </inertial>
+  </link>
+  <joint name="j1" type="revolute">
+    <parent link="base"/>
+    <child link="l1"/>
+    <origin xyz="0 0 0.1" rpy="0 0 0"/>
+    <axis xyz="0 0"/>
+  </joint>
+  <joint name="j2" type="prismatc">
+    <parent link="l1"/>
+    <child link="l2"/>
+    <origin xyz="0 0 0.1" rpy="0 0 0"/>
+    <axis xyz="0 0 1"/>
+  </joint>
+</robot>

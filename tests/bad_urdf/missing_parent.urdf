@@ -1,0 +1,14 @@
+<?xml version="1.0"?>
+<!-- expect: 11:3 joint/parent missing <parent> element -->
+<robot name="arm">
+  <link name="base"/>
+  <link name="l1">
+    <inertial>
+      <mass value="1"/>
+      <inertia ixx="0.1" ixy="0" ixz="0" iyy="0.1" iyz="0" izz="0.1"/>
+    </inertial>
+  </link>
+  <joint name="j1" type="revolute">
+    <child link="l1"/>
+  </joint>
+</robot>

@@ -1,0 +1,17 @@
+<?xml version="1.0"?>
+<!-- warn: 8:7 link/inertial/inertia violate the triangle inequality -->
+<robot name="arm">
+  <link name="base"/>
+  <link name="l1">
+    <inertial>
+      <mass value="1"/>
+      <inertia ixx="0.1" ixy="0" ixz="0" iyy="0.1" iyz="0" izz="0.5"/>
+    </inertial>
+  </link>
+  <joint name="j1" type="revolute">
+    <parent link="base"/>
+    <child link="l1"/>
+    <origin xyz="0 0 0.1" rpy="0 0 0"/>
+    <axis xyz="0 0 1"/>
+  </joint>
+</robot>

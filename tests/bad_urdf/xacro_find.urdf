@@ -1,0 +1,18 @@
+<?xml version="1.0"?>
+<!-- expect: 6:23 link/visual/geometry/mesh/filename run xacro first -->
+<robot name="arm">
+  <link name="base"/>
+  <link name="l1">
+    <visual><geometry><mesh filename="$(find arm)/l1.stl"/></geometry></visual>
+    <inertial>
+      <mass value="1"/>
+      <inertia ixx="0.1" ixy="0" ixz="0" iyy="0.1" iyz="0" izz="0.1"/>
+    </inertial>
+  </link>
+  <joint name="j1" type="revolute">
+    <parent link="base"/>
+    <child link="l1"/>
+    <origin xyz="0 0 0.1" rpy="0 0 0"/>
+    <axis xyz="0 0 1"/>
+  </joint>
+</robot>

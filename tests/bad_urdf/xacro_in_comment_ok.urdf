@@ -1,0 +1,17 @@
+<?xml version="1.0"?>
+<!-- valid: an xmlns:xacro declaration and xacro text in comments are fine: ${len} $(find arm) <xacro:property name="x"/> -->
+<robot name="arm" xmlns:xacro="http://www.ros.org/wiki/xacro">
+  <!-- <xacro:macro name="m" params="${a}"/> -->
+  <link name="base"/>
+  <link name="l1">
+    <inertial>
+      <mass value="1"/>
+      <inertia ixx="0.1" ixy="0" ixz="0" iyy="0.1" iyz="0" izz="0.1"/>
+    </inertial>
+  </link>
+  <joint name="j1" type="continuous">
+    <parent link="base"/>
+    <child link="l1"/>
+    <axis xyz="0 0 1"/>
+  </joint>
+</robot>
