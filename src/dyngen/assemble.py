@@ -427,7 +427,7 @@ def assemble(
             error(
                 joint.mimic.where,
                 f"joint '{joint.name}' mimics '{target}', which is not a joint"
-                f"{_did_you_mean(target, joint_by_name)}",
+                f"{_did_you_mean(target, [n for n in joint_by_name if n != joint.name])}",
             )
             continue
         if target == joint.name:

@@ -371,6 +371,50 @@ def show(
     _run(action)
 
 
+@main.command()
+@click.argument("robot_file", type=click.Path(dir_okay=False, path_type=Path))
+@click.option(
+    "--output",
+    "-o",
+    "output",
+    required=True,
+    type=click.Path(dir_okay=False, path_type=Path),
+    help="Robot YAML file to write (joint-frame form for a URDF).",
+)
+@click.option("--strict", is_flag=True, help="Treat warnings as errors.")
+@_prefix_option
+@_tree_options
+def convert(
+    robot_file: Path,
+    output: Path,
+    strict: bool,
+    prefix: str | None,
+    tip: str | None,
+    lock: tuple[str, ...],
+) -> None:
+    """Write ROBOT_FILE (a URDF, or a robot YAML file) as an equivalent robot YAML file.
+
+    Fixed joints are merged and held joints folded in as dyngen models them, so the YAML
+    generates the same code; add motors, friction and runtime parameters to it by hand.
+    """
+
+    def action() -> None:
+        from . import files as output_files
+        from .robot_file import write_robot_yaml
+
+        robot = _load(robot_file, strict, tip, lock, prefix).robot
+        options = " ".join([f"--tip {tip}"] * (tip is not None) + [f"--lock {x}" for x in lock])
+        header = f"written by dyngen convert from {robot_file.name}" + (
+            f" ({options})" if options else ""
+        )
+        header += "".join(f"\n{note}" for note in robot.notes)
+        text = write_robot_yaml(robot, header)
+        changed = output_files.write_outputs(output.parent, {output.name: text})
+        click.echo(f"{'wrote' if changed else 'unchanged'} {output}", err=True)
+
+    _run(action)
+
+
 def _stages(quiet: bool):
     """Stage timing, with a progress line on stderr only when it is a terminal (never in scripts)."""
     from .progress import Stages

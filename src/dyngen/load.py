@@ -49,7 +49,17 @@ MAX_NODES = 100_000  # node visits, aliases counted each time: refuses alias "bo
 MAX_LINKS = 100
 DEFAULT_GRAVITY: Vector3 = (0.0, 0.0, -9.81)
 
-ROBOT_KEYS = ("name", "convention", "gravity", "parameters", "links", "tip", "lock", "frames")
+ROBOT_KEYS = (
+    "name",
+    "convention",
+    "gravity",
+    "parameters",
+    "links",
+    "tip",
+    "lock",
+    "frames",
+    "base",
+)
 DH_KEYS = ("a", "alpha", "d", "theta")
 FRAME_KEYS = ("parent", "origin", "axis", "mimic")
 NAME_KEYS = ("name", "joint_name", "limits")
@@ -393,7 +403,7 @@ class _Reader:
             gravity = self.vector3(entries["gravity"], "gravity", "the gravity vector (m/s^2)")
         if self._is_frame_form(entries.get("links"), entries.get("convention"), convention):
             return self._frame_robot(entries, name, gravity, file)
-        for key in ("tip", "lock", "frames"):
+        for key in ("tip", "lock", "frames", "base"):
             if key in entries:
                 self.error(
                     entries[key],
@@ -911,9 +921,12 @@ class _Reader:
                 f"{len(links_node.value)} links; at most {MAX_LINKS} are supported",
             )
             return None
-        link_records = [LinkRecord("base", None, (*_where(links_node), "links"))]
+        base = "base"
+        if "base" in entries:
+            base = self._text(entries["base"], "base", "the name of the base link") or "base"
+        link_records = [LinkRecord(base, None, (*_where(links_node), "links"))]
         joint_records = []
-        previous = "base"
+        previous = base
         ok = True
         for i, item in enumerate(links_node.value):
             pair = self._frame_link(item, f"links[{i}]", i, previous)
@@ -924,6 +937,7 @@ class _Reader:
             link_records.append(pair[0])
             joint_records.append(pair[1])
             previous = pair[0].name
+            ok = ok and pair[2]
         tip = self.cli_tip
         tip_where = (1, 1, "--tip")
         if "tip" in entries:
@@ -999,8 +1013,8 @@ class _Reader:
                     "frames",
                     f"expected a mapping of frame names to {{parent, xyz, rpy}}, got {_describe(node)}",
                 )
-        if not ok or name is None or gravity is None:
-            return None
+        if len(joint_records) < len(links_node.value):
+            return None  # an entry without joint type or names: structure checks would mislead
         options = Options(tip, lock, tip_where, lock_where)
         robot = assemble(
             name,
@@ -1013,7 +1027,7 @@ class _Reader:
             options=options,
             frames=frames,
         )
-        if robot is None:
+        if robot is None or not ok or name is None or gravity is None:
             return None
         for parameter in robot.parameters:
             if parameter.name not in self.used_parameters:
@@ -1028,11 +1042,20 @@ class _Reader:
         """(LinkRecord, JointRecord) of one entry of the joint-frame form."""
         from .assemble import Inertial, JointRecord, LinkRecord, MimicRecord
 
-        allowed = tuple(k for k in LINK_KEYS if k not in DH_KEYS)
         entries = self.mapping(
-            node, path, allowed, ("joint",), "one link: joint frame and inertial data"
+            node, path, LINK_KEYS, ("joint",), "one link: joint frame and inertial data"
         )
         if entries is None:
+            return None
+        dh = [k for k in DH_KEYS if k in entries]
+        for key in dh:
+            self.error(
+                entries[key],
+                f"{path}.{key}",
+                f"'{key}' is a DH parameter, but this entry gives its joint by its frame "
+                "(origin/axis/parent); all links of a file use one form: DH rows, or joint frames",
+            )
+        if dh:
             return None
         where = (*_where(node), path)
         fields = {}
@@ -1119,9 +1142,16 @@ class _Reader:
             if "friction" in entries
             else False
         )
-        values = [kind, *names.values(), origin, axis, limits, mass, com, inertia, motor, friction]
-        if any(v is None for v in values):
+        if kind is None or any(v is None for v in names.values()):
             return None
+        values = [origin, axis, limits, mass, com, inertia, motor, friction]
+        complete = all(v is not None for v in values)
+        # with bad numbers (already reported) the entry still takes part in the structure checks
+        origin = origin or ((0.0,) * 3, (Quantity(0.0, Fraction(0)),) * 3)
+        axis = axis or (0.0, 0.0, 1.0)
+        mass = 0.0 if mass is None else mass
+        com = com or (0.0, 0.0, 0.0)
+        inertia = inertia or ((0.0,) * 3,) * 3
         link = LinkRecord(names["name"], Inertial(mass, com, inertia), (*where[:2], path))  # type: ignore[arg-type]
         joint = JointRecord(
             name=names["joint_name"],  # type: ignore[arg-type]
@@ -1138,7 +1168,7 @@ class _Reader:
             friction=friction or None,  # type: ignore[arg-type]
             fields=fields,
         )
-        return link, joint
+        return link, joint, complete
 
     def _check_downstream_mass(self, robot: Robot, links_node: yaml.Node) -> None:
         """A joint whose links, itself and all further out, carry no mass or inertia has no dynamics."""
