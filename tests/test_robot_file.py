@@ -289,3 +289,25 @@ def test_tip_on_a_dh_table_is_an_error():
     with pytest.raises(InputError) as exc:
         parse_robot(text, "puma.yaml", tip="link3")
     assert "--tip and --lock apply to robots given by joint frames" in str(exc.value)
+
+
+@pytest.mark.parametrize(
+    "name, args", [("ur5.urdf", ()), ("kinova.urdf", ()), ("panda.urdf", ("--tip", "panda_hand"))]
+)
+def test_converted_yaml_generates_the_same_code(name, args, tmp_path):
+    """The vendor's URDF and the YAML that ``convert`` writes from it give the same files,
+    apart from the source file named in the header."""
+    from conftest import run_generate
+
+    converted = tmp_path / "robot.yaml"
+    result = CliRunner().invoke(main, ["convert", str(DATA / name), "-o", str(converted), *args])
+    assert result.exit_code == 0, result.output
+    a = run_generate(DATA / name, tmp_path / "a", *args)
+    b = run_generate(converted, tmp_path / "b")
+    files = sorted(p.name for p in a.iterdir())
+    assert files == sorted(p.name for p in b.iterdir()) and len(files) == 3
+    for f in files:
+        text_a = (a / f).read_text().replace(f"from {name};", "from SOURCE;")
+        text_b = (b / f).read_text().replace("from robot.yaml;", "from SOURCE;")
+        assert "from SOURCE;" in text_a
+        assert text_a == text_b, f

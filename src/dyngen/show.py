@@ -198,9 +198,9 @@ def _format_q(geometry: Geometry) -> str:
 
 def default_title(geometry: Geometry) -> str:
     joints = "".join("R" if j is JointType.REVOLUTE else "P" for j in geometry.joints)
+    form = f"{geometry.convention.value} DH" if geometry.convention.is_dh else "joint frames"
     return (
-        f"{geometry.name}: {geometry.dof} DOF ({joints}), {geometry.convention.value} DH\n"
-        f"{_format_q(geometry)}   (rad, m)"
+        f"{geometry.name}: {geometry.dof} DOF ({joints}), {form}\n{_format_q(geometry)}   (rad, m)"
     )
 
 

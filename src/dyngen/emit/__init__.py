@@ -145,6 +145,7 @@ def render(target: Target, unit: CodeUnit) -> dict[str, str]:
 _CONVENTIONS = {
     "standard": "standard DH (Sciavicco-Siciliano, Spong): A_i = Rz(theta_i + q_i) Tz(d_i) Tx(a_i) Rx(alpha_i)",
     "modified": "modified DH (Craig): A_i = Rx(alpha_{i-1}) Tx(a_{i-1}) Rz(theta_i + q_i) Tz(d_i)",
+    "frames": "URDF joint frames: A_i = T(xyz_i) Rz(yaw_i) Ry(pitch_i) Rx(roll_i) M(axis_i, q_i)",
 }
 
 
