@@ -495,3 +495,69 @@ def test_bad_urdf(path, tmp_path):
         assert any(r.startswith(prefix) and fragment in r for r in reported), (
             f"missing {prefix}...{fragment}\ngot:\n{result.output}"
         )
+
+
+def test_locked_middle_joint_reparents_its_child_with_composed_origin():
+    """No tip: locking j2 of base-j1-l1-j2-l2-j3-l3 folds l2 into l1; j3 stays a DOF and
+    its origin in l1 is T(j2 origin) · Rz(q2) · T(j3 origin) (numpy, independently)."""
+    text = chain(
+        [
+            ("revolute", '<axis xyz="0 0 1"/><origin xyz="0 0 0.3"/>'),
+            ("revolute", '<axis xyz="0 0 1"/><origin xyz="0.4 0 0" rpy="0.2 0 0"/>'),
+            ("prismatic", '<axis xyz="1 0 0"/><origin xyz="0.2 0.1 0" rpy="0 0.5 0"/>'),
+        ]
+    )
+    robot = parse(text, lock={"j2": -0.6}).robot
+    assert robot.joint_names == ("j1", "j3") and robot.parents == (-1, 0)
+
+    def transform(xyz, rpy, q=0.0):
+        t = np.eye(4)
+        t[:3, :3] = rpy_to_matrix(rpy)
+        t[:3, 3] = xyz
+        m = np.eye(4)
+        m[:3, :3] = rpy_to_matrix([0, 0, q])
+        return t @ m
+
+    expected = transform([0.4, 0, 0], [0.2, 0, 0], -0.6) @ transform([0.2, 0.1, 0], [0, 0.5, 0])
+    frame = robot.links[1].frame
+    np.testing.assert_allclose(np.array(frame.rotation), expected[:3, :3], atol=1e-15)
+    np.testing.assert_allclose(np.array(frame.translation), expected[:3, 3], atol=1e-15)
+    np.testing.assert_allclose(rpy_to_matrix(frame.rpy), expected[:3, :3], atol=1e-15)
+    assert robot.links[1].joint.value == "prismatic"
+    assert float(robot.links[0].mass) == 3.0  # l1 and l2
+
+
+def test_mimic_on_the_path_whose_master_is_held():
+    """base → l1 (j1) and base → l2 (j2 mimics j1) → l3 (j3): tip l3 holds j1, so j2 is held
+    at its offset map 2·0.1 + 0.3 and only j3 is a degree of freedom."""
+    links = "".join(LINK.format(n=f"l{k}", c="0 0 0", m=1.0) for k in (1, 2, 3))
+    text = (
+        '<robot name="arm"><link name="base"/>'
+        + links
+        + '<joint name="j1" type="revolute"><parent link="base"/><child link="l1"/></joint>'
+        + '<joint name="j2" type="revolute"><parent link="base"/><child link="l2"/>'
+        + '<mimic joint="j1" multiplier="2" offset="0.3"/></joint>'
+        + '<joint name="j3" type="prismatic"><parent link="l2"/><child link="l3"/></joint></robot>'
+    )
+    robot = parse(text, tip="l3", lock={"j1": 0.1}).robot
+    assert robot.joint_names == ("j3",) and not robot.has_mimic
+    assert any("j2 = 0.5" in n for n in robot.notes)
+    # l3's joint frame now carries j2's rotation by 0.5 about x (URDF's default axis)
+    r = np.array(robot.links[0].frame.rotation)
+    np.testing.assert_allclose(
+        r,
+        [[1, 0, 0], [0, math.cos(0.5), -math.sin(0.5)], [0, math.sin(0.5), math.cos(0.5)]],
+        atol=1e-15,
+    )
+
+
+def test_huge_limits_mean_none():
+    text = chain(
+        [
+            ("revolute", '<limit lower="-1e16" upper="1e16" velocity="3" effort="1"/>'),
+            ("revolute", ""),
+            ("revolute", ""),
+        ]
+    )
+    limits = parse(text).robot.links[0].limits
+    assert (limits.lower, limits.upper, limits.velocity) == (None, None, 3.0)

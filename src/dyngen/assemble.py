@@ -369,8 +369,9 @@ def assemble(
                 + " (a robot must be a tree; close loops are not supported)",
             )
         return None
-    if len(order) - 1 > MAX_LINKS:
-        error((1, 1, ""), f"{len(order) - 1} joints; at most {MAX_LINKS} are supported")
+    movable = sum(parent_joint[n].type in MOVABLE for n in order[1:])
+    if movable > MAX_LINKS:
+        error((1, 1, ""), f"{movable} movable joints; at most {MAX_LINKS} are supported")
         return None
 
     # 2. degrees of freedom ---------------------------------------------------------------

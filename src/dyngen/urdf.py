@@ -228,6 +228,21 @@ class _Reader:
         values = self.numbers(el, name, 1, None if default is None else [Quantity(default)], what)
         return None if values is None else values[0].value
 
+    def limit(self, el: Element, name: str) -> float | None:
+        """A <limit> attribute; None when absent or beyond 1e9 (files write 1e16 for "none")."""
+        text = el.attrs.get(name)
+        if text is None:
+            return None
+        try:
+            value = float(text)
+        except ValueError:
+            value = math.nan
+        if math.isnan(value) or _XACRO_VALUE.search(text):
+            if not _XACRO_VALUE.search(text):
+                self.error(el, name, f"cannot read {text!r} as a number")
+            return None
+        return None if abs(value) > 1e9 else value
+
     # -- elements ------------------------------------------------------------------------
     def origin(self, parent: Element):
         """(xyz floats, rpy Quantities) of ``parent``'s <origin>, zero when absent; None if bad."""
@@ -317,12 +332,8 @@ class _Reader:
         limits = None
         limit_el = self.one(el, "limit")
         if limit_el is not None:
-            lower = self.number(limit_el, "lower", math.nan) if "lower" in limit_el.attrs else None
-            upper = self.number(limit_el, "upper", math.nan) if "upper" in limit_el.attrs else None
-            velocity = (
-                self.number(limit_el, "velocity", math.nan)
-                if "velocity" in limit_el.attrs
-                else None
+            lower, upper, velocity = (
+                self.limit(limit_el, key) for key in ("lower", "upper", "velocity")
             )
             limits = Limits(lower, upper, velocity)
         mimic = None
@@ -381,18 +392,20 @@ def robot_records(data: bytes, diag: Collector, fallback_name: str | None = None
         if fallback_name is not None:
             name = fallback_name
         else:
-            shown = repr(name) if name else "missing"
+            problem = (
+                f"robot name {name!r} is not usable as a C identifier and file name prefix "
+                "(letters, digits and '_', at most 40)"
+                if name
+                else "the <robot> element has no name"
+            )
             diag.error(
-                root.line,
-                root.column,
-                "robot/name",
-                f"robot name {shown} is not usable as a C identifier and file name prefix "
-                "(letters, digits and '_', at most 40); give one with --prefix NAME",
+                root.line, root.column, "robot/name", f"{problem}; give one with --prefix NAME"
             )
     links = [reader.link(el) for el in root.find("link")]
     joints = [reader.joint(el) for el in root.find("joint")]
     if not root.find("link"):
         diag.error(root.line, root.column, "robot", "no <link> elements")
+        return None
     if None in links or None in joints:
         return None  # a record missing: the structure checks would report phantoms
     return name, links, joints
