@@ -178,9 +178,18 @@ class CheckResult:
 
 
 def check_robot(
-    robot_path: Path, robot, sources: dict[str, str], states: int = 20, seed: int = 0
+    robot_path: Path,
+    robot,
+    sources: dict[str, str],
+    states: int = 20,
+    seed: int = 0,
+    reference_text: str | None = None,
 ) -> CheckResult:
-    """Compile ``sources`` (the C target) and compare every function with the reference."""
+    """Compile ``sources`` (the C target) and compare every function with the reference.
+
+    The reference reads the robot file itself, or ``reference_text`` (a robot YAML, e.g.
+    what ``dyngen convert`` writes for a URDF or for a tree reduced by --tip/--lock).
+    """
     import numpy as np
 
     from .reference import ReferenceRobot
@@ -194,7 +203,11 @@ def check_robot(
         lib = compile_shared(source, compiler)
         params = np.array([p.default for p in robot.parameters]) if robot.parameters else None
         code = CDynamics(lib, source.name[: -len("_dynamics.c")], robot.dof, params=params)
-        reference = ReferenceRobot.from_file(robot_path)
+        reference = (
+            ReferenceRobot.from_file(robot_path)
+            if reference_text is None
+            else ReferenceRobot.from_yaml(reference_text)
+        )
         rng = np.random.default_rng(seed)
         has_forward_dynamics = hasattr(code.lib, f"{code.prefix}_forward_dynamics")
         errors = {

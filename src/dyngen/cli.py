@@ -310,11 +310,16 @@ def check(
 
     def action() -> None:
         from .check import CompileError, check_robot
+        from .frontend import is_urdf
+        from .robot_file import write_robot_yaml
 
         robot = _load(robot_file, False, tip, lock, prefix).robot
         sources = generate_sources(robot, GenerateConfig(targets=(Target.C,)))
+        text = None  # the reference reads YAML: give it the model as robot_file writes it
+        if tip is not None or lock or is_urdf(robot_file, robot_file.read_bytes()):
+            text = write_robot_yaml(robot)
         try:
-            result = check_robot(robot_file, robot, sources, states, seed)
+            result = check_robot(robot_file, robot, sources, states, seed, text)
         except CompileError as exc:
             click.echo(f"dyngen check: the generated code does not compile here:\n{exc}", err=True)
             sys.exit(EXIT_INVALID)
