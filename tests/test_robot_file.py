@@ -78,6 +78,8 @@ def test_converted_urdf_reads_back_to_the_same_model(name, options):
     text = write_robot_yaml(robot, "test")
     again = parse_robot(text, "converted.yaml").robot
     assert_same_model(robot, again, 1e-15)
+    # the joint frames are even bit for bit the same (named frames: to round-off, above)
+    assert [link.frame for link in robot.links] == [link.frame for link in again.links]
 
 
 @pytest.mark.parametrize("path", DH_ROBOTS, ids=[p.stem for p in DH_ROBOTS])

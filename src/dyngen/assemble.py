@@ -190,6 +190,14 @@ def matrix_rpy(r: Mat) -> tuple[float, float, float]:
     return math.atan2(r[2][1], r[2][2]), pitch, math.atan2(r[1][0], r[0][0])
 
 
+def canonical_rotation(r: Mat) -> tuple[Mat, tuple[float, float, float]]:
+    """R(rpy) and rpy for the roll, pitch, yaw of ``r``: within round-off of ``r``, and
+    exactly what a robot file giving those angles (as :mod:`dyngen.robot_file` writes
+    them) reads back to, so that a converted file models the same numbers bit for bit."""
+    rpy = tuple(snap_angle(Quantity(a)) for a in matrix_rpy(r))
+    return rpy_matrix(rpy), tuple(a.value for a in rpy)  # type: ignore[arg-type, return-value]
+
+
 def joint_motion(kind: str, axis: Vec, q: float) -> Transform:
     """M(q): rotation by q about the unit ``axis`` (Rodrigues) or translation q·axis."""
     if kind == "prismatic":
@@ -519,12 +527,11 @@ def assemble(
                 if norm != 1.0
                 else tuple(_clean(a) for a in joint.axis)
             )
-            rpy = (
-                tuple(snap_angle(a).value for a in joint.rpy)
-                if t_parent == IDENTITY_TRANSFORM
-                else matrix_rpy(composed[0])
-            )
-            frame = JointFrame(composed[1], composed[0], axis, tuple(_clean(a) for a in rpy))  # type: ignore[arg-type]
+            if t_parent == IDENTITY_TRANSFORM:
+                rotation, rpy = composed[0], tuple(snap_angle(a).value for a in joint.rpy)
+            else:
+                rotation, rpy = canonical_rotation(composed[0])
+            frame = JointFrame(composed[1], rotation, axis, tuple(_clean(a) for a in rpy))  # type: ignore[arg-type]
             idx = len(new_links)
             index_of_joint[joint.name] = idx
             limits = joint.limits
@@ -567,7 +574,9 @@ def assemble(
                 mass = default_value(pieces[parent_host][-1].mass)
                 merged_notes.append(f"'{lname}' ({mass:g} kg) into '{target}'")
             if frames_for_merged_links:
-                frame_list.append(Frame(lname, parent_host, composed[1], composed[0]))
+                frame_list.append(
+                    Frame(lname, parent_host, composed[1], canonical_rotation(composed[0])[0])
+                )
     if len(diag.errors) > errors_before:
         return None
     if not new_links:
@@ -611,7 +620,7 @@ def assemble(
         t = compose(
             placement[fr.parent], (rpy_matrix(fr.rpy), tuple(_clean(float(x)) for x in fr.xyz))
         )  # type: ignore[arg-type]
-        explicit.append(Frame(fr.name, host[fr.parent], t[1], t[0]))
+        explicit.append(Frame(fr.name, host[fr.parent], t[1], canonical_rotation(t[0])[0]))
     if len(diag.errors) > errors_before:
         return None
 
