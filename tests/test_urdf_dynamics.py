@@ -128,3 +128,22 @@ def test_panda_urdf_without_its_hand_equals_the_dh_panda(tmp_path):
             1e-12,
             "tau",
         )
+
+
+def test_regressor_and_base_regressor_on_a_tree(tmp_path):
+    """Y π = τ and Yb β = τ for the Panda tree with its mimic finger (10 parameters for each
+    of its 9 links, 4 for each of its 8 coordinates): the module's π and β reproduce the
+    reference's τ."""
+    name = "panda"
+    path = DATA / f"{name}.urdf"
+    robot, _, module = generated(name, (), tmp_path)
+    reference = ReferenceRobot.from_file(path)
+    assert len(module.PARAMETERS) == 10 * len(robot.links) + 4 * robot.dof
+    rng = np.random.default_rng(6)
+    for _ in range(3):
+        q, qd, qdd = random_state(rng, robot.dof)
+        tau = reference.inverse_dynamics(q, qd, qdd)
+        assert_close(module.regressor(q, qd, qdd) @ module.PARAMETERS, tau, 1e-7, "Y pi")
+        assert_close(
+            module.base_regressor(q, qd, qdd) @ module.BASE_PARAMETERS, tau, 1e-7, "Yb beta"
+        )
