@@ -279,45 +279,62 @@ def ancestors(outputs: Iterable[Expr]) -> list[Expr]:
     return [seen[i] for i in sorted(seen)]
 
 
-def derivative(outputs: Sequence[Expr], tangent: Mapping[Expr, Operand]) -> list[Expr]:
+def derivative(
+    outputs: Sequence[Expr],
+    tangent: Mapping[Expr, Operand],
+    order: Sequence[Expr] | None = None,
+) -> list[Expr]:
     """Forward-mode directional derivative Σ_s ∂outputs/∂s · tangent[s] over the symbols s.
 
     The tangent of a symbol absent from ``tangent`` is zero. Chain rule per operator:
     d(a±b) = da±db, d(ab) = da·b + a·db, d(a/b) = (da − (a/b)·db)/b, d(sin a) = cos a·da,
     d(cos a) = −sin a·da, d(sign a) = 0 (almost everywhere).
+
+    Only nodes that depend on a seeded symbol are visited (the others' derivative is an
+    exact zero, which would build nothing); ``order`` (``ancestors(outputs)``) may be passed
+    by a caller that differentiates the same outputs many times.
     """
     if not outputs:
         return []
     g = outputs[0].graph
-    d: dict[int, Expr] = {}
-    for node in ancestors(outputs):
+    zero = g.zero
+    d: dict[int, Expr] = {}  # the non-zero tangents only
+    for node in ancestors(outputs) if order is None else order:
         op = node.op
         if op == CONST:
-            dn = g.zero
-        elif op == SYM:
-            dn = g.lift(tangent.get(node, 0.0))
-        elif op == NEG:
-            dn = g.neg(d[node.args[0].index])
+            continue
+        if op == SYM:
+            if node in tangent:
+                t = g.lift(tangent[node])
+                if not t.is_const(0.0):
+                    d[node.index] = t
+            continue
+        args = node.args
+        if not any(a.index in d for a in args):
+            continue
+        if op == NEG:
+            dn = g.neg(d[args[0].index])
         elif op == ADD:
-            dn = g.add(d[node.args[0].index], d[node.args[1].index])
+            dn = g.add(d.get(args[0].index, zero), d.get(args[1].index, zero))
         elif op == SUB:
-            dn = g.sub(d[node.args[0].index], d[node.args[1].index])
+            dn = g.sub(d.get(args[0].index, zero), d.get(args[1].index, zero))
         elif op == MUL:
-            a, b = node.args
-            dn = g.add(g.mul(d[a.index], b), g.mul(a, d[b.index]))
+            a, b = args
+            dn = g.add(g.mul(d.get(a.index, zero), b), g.mul(a, d.get(b.index, zero)))
         elif op == DIV:  # d(a/b) = (da − (a/b) db) / b
-            a, b = node.args
-            dn = g.div(g.sub(d[a.index], g.mul(node, d[b.index])), b)
+            a, b = args
+            dn = g.div(g.sub(d.get(a.index, zero), g.mul(node, d.get(b.index, zero))), b)
         elif op == SIGN:  # piecewise constant
-            dn = g.zero
+            continue
         elif op == SIN:
-            dn = g.mul(g.cos(node.args[0]), d[node.args[0].index])
+            dn = g.mul(g.cos(args[0]), d[args[0].index])
         elif op == COS:
-            dn = g.neg(g.mul(g.sin(node.args[0]), d[node.args[0].index]))
+            dn = g.neg(g.mul(g.sin(args[0]), d[args[0].index]))
         else:  # pragma: no cover - every operator is listed above
             raise AssertionError(op)
-        d[node.index] = dn
-    return [d[o.index] for o in outputs]
+        if not dn.is_const(0.0):
+            d[node.index] = dn
+    return [d.get(o.index, zero) for o in outputs]
 
 
 def substitute(outputs: Sequence[Expr], mapping: Mapping[Expr, Operand]) -> list[Expr]:

@@ -16,7 +16,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, replace
 
-from ..expr import Expr, derivative
+from ..expr import Expr, ancestors, derivative
 from ..kinematics import Symbols, joint_chain, joint_motion
 from ..model import Robot, default_value
 from ..rigid_body import SpatialInertia
@@ -135,7 +135,8 @@ def regressor(robot: Robot, sym: Symbols) -> tuple[tuple[Expr, ...], ...]:
         s = graph.sign(qd)
         s2 = graph.mul(s, s)
         tau[k] = tau[k] + fv * qd + fp * graph.mul(0.5, s + s2) + fn * graph.mul(0.5, s - s2)
-    columns = [derivative(tau, {pi[k]: 1.0}) for k in range(len(pi))]
+    order = ancestors(tau)
+    columns = [derivative(tau, {pi[k]: 1.0}, order) for k in range(len(pi))]
     return tuple(tuple(columns[k][i] for k in range(len(pi))) for i in range(len(tau)))
 
 
