@@ -136,14 +136,17 @@ class Program:
         statements: list[Assign | Store] = [*assigns, *stores]
         reads = [_operands(s.term, []) for s in statements]
         ranks = [list(range(len(statements)))]
-        for from_last_store, last_operand_first, largest_first in (
+        tie_breaks = (
             (False, False, False),
             (False, True, False),
             (True, False, False),
             (True, True, False),
             (False, False, True),
             (True, False, True),
-        ):
+        )
+        if len(statements) > MANY_STATEMENTS:  # big trees' regressors: one candidate more only
+            tie_breaks = tie_breaks[:1]
+        for from_last_store, last_operand_first, largest_first in tie_breaks:
             ranks.append(
                 _postorder_rank(
                     statements, reads, from_last_store, last_operand_first, largest_first
@@ -153,6 +156,12 @@ class Program:
         best = min(orders, key=lambda order: _spill_count(order, reads))
         return _keep_sum_and_difference_products([statements[k] for k in best])
 
+
+#: Above this many statements a function is ordered with two candidates instead of seven:
+#: the scheduling time grows faster than the program, and such functions (the regressors of
+#: trees with 15+ joints) are not the ones a controller calls at kHz rates. The bundled
+#: robots' largest function (the Panda's regressor) has 1476.
+MANY_STATEMENTS = 3000
 
 Operand = int | Input | Trig  # a temporary (by index) or a value that lives in memory
 

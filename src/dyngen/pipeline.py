@@ -86,8 +86,16 @@ def function_specs(
     return specs
 
 
-def methods_for(method: str) -> list[Method]:
-    return list(Method) if method == AUTO else [Method(method)]
+#: ``--method auto`` derives by both routes up to this many coordinates; beyond, the
+#: Lagrangian route (O(n⁴) terms before folding) never gives the fewer operations and
+#: only costs time (Baxter's 17: 2.3 s), so the recursive route alone is taken.
+AUTO_LAGRANGE_DOF = 8
+
+
+def methods_for(method: str, dof: int = 0) -> list[Method]:
+    if method != AUTO:
+        return [Method(method)]
+    return list(Method) if dof <= AUTO_LAGRANGE_DOF else [Method.RECURSIVE]
 
 
 def identification_model(
@@ -111,7 +119,7 @@ def identification_model(
 def code_unit(robot: Robot, config: GenerateConfig, stages: Stages = NO_STAGES) -> CodeUnit:
     """Derive, find the base parameters and schedule every function (no text yet)."""
     derivations = []
-    for method in methods_for(config.method):
+    for method in methods_for(config.method, robot.dof):
         with stages.stage(f"derive ({method.value})"):
             derivations.append(derive(robot, method))
     recursive = next((d for d in derivations if d.regressor is not None), None)
