@@ -777,7 +777,7 @@ def _read_xml(text: str | bytes, source: str) -> _Element:
     def end(tag: str) -> None:
         stack.pop()
 
-    def refuse(*args: Any) -> None:
+    def refuse(*args: Any) -> Any:
         raise ValueError(
             f"{source}:{parser.CurrentLineNumber}: DOCTYPE and entity declarations are not "
             "allowed in a URDF"
@@ -1038,8 +1038,14 @@ class ReferenceRobot:
         self.joint_names: tuple[str, ...] = tuple(
             link.joint_name or f"joint{i + 1}" for i, link in enumerate(links)
         )
-        self.coordinates = tuple((i, 1.0, 0.0) for i in range(len(links)))
-        self.joint_coordinates = dict(zip(self.joint_names, self.coordinates, strict=True))
+        #: Per body: (coordinate k or -1, multiplier, offset), q_joint = m q_k + o.
+        self.coordinates: tuple[tuple[int, float, float], ...] = tuple(
+            (i, 1.0, 0.0) for i in range(len(links))
+        )
+        #: Per movable joint name: (coordinate k or -1, multiplier, offset).
+        self.joint_coordinates: dict[str, tuple[int, float, float]] = dict(
+            zip(self.joint_names, self.coordinates, strict=True)
+        )
         self._revolute = np.array([link.joint == "revolute" for link in links])
         # Rotor terms k_r^2 I_m (T gains 1/2 sum_i k_r,i^2 I_m,i qd_i^2) and friction.
         self._joint_map: np.ndarray | None = None  # joint velocity = coordinate velocity
@@ -1171,10 +1177,8 @@ class ReferenceRobot:
         position = {i: p for p, i in enumerate(order)}
         self.body_names = tuple(body.name for body in ordered)
         self.joint_names = tuple(bodies[i].joint_name for i in dof_bodies)
-        #: Per body (in :attr:`body_names` order): (coordinate k or -1, multiplier, offset).
-        self.coordinates: tuple[tuple[int, float, float], ...] = tuple(coordinate(i) for i in order)
-        #: Per movable joint name: (coordinate k or -1, multiplier, offset), q_joint = m q_k + o.
-        self.joint_coordinates: dict[str, tuple[int, float, float]] = {
+        self.coordinates = tuple(coordinate(i) for i in order)  # in body_names order
+        self.joint_coordinates = {
             body.joint_name: coord
             for body, coord in zip(ordered, self.coordinates, strict=True)
             if body.joint != "fixed"
@@ -1242,7 +1246,7 @@ class ReferenceRobot:
             i for i, row in enumerate(rows)
             if any(k in row for k in _FRAME_ONLY_KEYS) or row.get("joint") in ("fixed", "continuous")
         ]  # fmt: skip
-        common = {
+        common: dict[str, Any] = {
             "gravity": g,
             "name": str(data.get("name", "robot")),
             "parameter_defaults": defaults,

@@ -183,7 +183,7 @@ def _parameterise(rng: np.random.Generator, robot: dict[str, Any]) -> dict[str, 
         k = int(rng.integers(3))
         use(f"g{'xyz'[k]}", robot["gravity"], k)
     i, link = pick()
-    choices = []
+    choices: list[tuple[str, Any, Any]] = []
     if "motor" in link:
         choices += [("Im", link["motor"], "inertia"), ("kr", link["motor"], "gear_ratio")]
     if "friction" in link:
