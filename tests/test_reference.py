@@ -1644,7 +1644,6 @@ TWIN_URDF = """<?xml version="1.0"?>
   <joint name="j_finger" type="revolute">
     <parent link="l3"/><child link="finger"/>
     <origin xyz="0.03 0 0.1"/>
-    <axis xyz="1 0 0"/>
     <mimic joint="j3" multiplier="-0.5" offset="0.1"/>
     <limit lower="-1" upper="1" effort="1" velocity="1"/>
   </joint>
@@ -1656,8 +1655,9 @@ TWIN_URDF = """<?xml version="1.0"?>
 
 
 def twin_yaml() -> dict[str, Any]:
-    """TWIN_URDF written by hand in the frame form: axes normalised, inertial frames rotated
-    into link axes (I = R I' R^T, test-side), continuous as revolute, the root's mass dropped."""
+    """TWIN_URDF written by hand in the frame form: axes normalised (URDF's default axis is
+    x), inertial frames rotated into link axes (I = R I' R^T, test-side), continuous as
+    revolute, the root's mass dropped."""
 
     def inertial(
         xyz: list[float], rpy: list[float], mass: float, diag: list[float], off: list[float]
