@@ -2049,3 +2049,19 @@ def test_random_trees_agree_with_pinocchio(seed: int) -> None:
     assert errors["B"] <= 1e-13 and errors["G"] <= 1e-13, errors
     assert max(errors["c"], errors["C"], errors["tau"], errors["Jdot_qd"]) <= 1e-10, errors
     assert max(errors["pose"], errors["J"], errors["J_local"]) <= 1e-13, errors
+
+
+def test_a_mimic_of_a_fixed_joint_is_held_at_its_offset() -> None:
+    """A mimic whose master is fixed (value 0) is held at q = offset, like a fixed joint there."""
+    follower = yaml.safe_load(TIP_TREE)
+    follower["links"][0] = dict(follower["links"][0], joint="fixed")
+    follower["links"][2] = dict(
+        follower["links"][2], mimic={"joint": "ja1", "multiplier": 2, "offset": 0.15}
+    )
+    robot = ReferenceRobot.from_yaml(yaml.safe_dump(follower))
+    assert robot.joint_names == ("jb1", "jb3", "ja3")
+    fixed = ReferenceRobot.from_yaml(yaml.safe_dump(freeze(follower, {"ja2": 0.15})))
+    assert compare_dynamics(robot, fixed, np.random.default_rng(2)) <= 1e-11
+    other = ReferenceRobot.from_yaml(yaml.safe_dump(freeze(follower, {"ja2": 0.0})))  # control
+    q = np.array([0.3, -0.2, 0.5])
+    assert err(other.frame_pose("a3", q), robot.frame_pose("a3", q), 1.0) > 0.1

@@ -1070,7 +1070,8 @@ class ReferenceRobot:
         held: not on the path base -> ``tip`` (when given) or named in ``lock``.  Each body's
         joint value is ``q_joint = m q_k + o`` (``k`` a coordinate) or a constant ``o``:
         a held joint stays at its ``lock`` value (default 0; a held mimic joint at
-        ``m * held(master) + o``), a mimic joint composes its master's map.
+        ``m * held(master) + o``), a mimic joint composes its master's map (a fixed
+        master counts as held at 0, as the URDF front end reads it).
         """
         base = self.base
         index: dict[str, int] = {}
@@ -1129,8 +1130,6 @@ class ReferenceRobot:
                     raise ValueError(
                         f"links[{i}].mimic: unknown joint {master!r}{_did_you_mean(master, list(by_joint))}"
                     )
-                if bodies[by_joint[master]].joint == "fixed":
-                    raise ValueError(f"links[{i}].mimic: joint {master!r} is fixed")
 
         def held(body: Body) -> bool:
             return body.joint_name in lock or (
