@@ -16,7 +16,6 @@ import click
 from . import __version__, pipeline
 from .emit import CODE_TARGETS, Target
 from .errors import Diagnostic, InputError
-from .load import load_robot
 from .pipeline import AUTO, GenerateConfig, generate_sources
 
 EXIT_INVALID = 1
@@ -52,6 +51,32 @@ def _run(action) -> None:
             err=True,
         )
         sys.exit(EXIT_INTERNAL)
+
+
+def _prefix_option(command):
+    return click.option(
+        "--prefix",
+        default=None,
+        help="Name for a URDF robot whose <robot name> is not a C identifier.",
+    )(command)
+
+
+def _tree_options(command):
+    """--tip LINK and --lock JOINT=VALUE: which joints of a tree are the degrees of freedom."""
+    command = click.option(
+        "--lock",
+        "lock",
+        multiple=True,
+        metavar="JOINT=VALUE",
+        help="Hold a joint at VALUE (rad or m) instead of making it a degree of freedom (repeatable).",
+    )(command)
+    return click.option(
+        "--tip",
+        default=None,
+        metavar="LINK",
+        help="Degrees of freedom: only the movable joints from the base to LINK; the others are held "
+        "(their links stay as rigid mass).",
+    )(command)
 
 
 @click.group(context_settings={"help_option_names": ["-h", "--help"]})
@@ -112,6 +137,20 @@ def main() -> None:
     help="C trigonometry: inline (one vectorisable sincos of all angles, a few ulp of libm) or libm calls.",
 )
 @click.option(
+    "--frames",
+    "frames",
+    default=None,
+    metavar="F1,F2,…",
+    help="Frames that get pose, Jacobian and Jdot-qd functions: link names (link1… in a DH "
+    "table) or the robot file's 'frames'; default: the tip (the last link).",
+)
+@click.option(
+    "--derivatives",
+    is_flag=True,
+    help="Also write inverse_dynamics_derivatives, forward_dynamics_derivatives and "
+    "mass_matrix_inverse (large: about 15 000 operations for a 7-joint arm).",
+)
+@click.option(
     "--check",
     is_flag=True,
     help="Write nothing; exit 0 if the outputs are up to date, 1 if they would change (naming them).",
@@ -125,6 +164,7 @@ def main() -> None:
 @click.option("--strict", is_flag=True, help="Treat warnings about the robot file as errors.")
 @click.option("--quiet", "-q", is_flag=True, help="Print nothing but problems.")
 @click.option("--verbose", "-v", is_flag=True, help="Print the time of every stage.")
+@_tree_options
 def generate(
     robot_file: Path,
     targets: tuple[str, ...],
@@ -133,11 +173,15 @@ def generate(
     method: str,
     precision: str,
     trig: str,
+    frames: str | None,
+    derivatives: bool,
     check: bool,
     depfile: Path | None,
     strict: bool,
     quiet: bool,
     verbose: bool,
+    tip: str | None,
+    lock: tuple[str, ...],
 ) -> None:
     """Write <name>_dynamics.h/.c (target c) and <name>_dynamics.py (target numpy).
 
@@ -153,13 +197,17 @@ def generate(
     def action() -> None:
         from . import files as output_files
 
-        loaded = _load(robot_file, strict)
+        loaded = _load(robot_file, strict, tip, lock, prefix)
         config = GenerateConfig(
             targets=tuple(Target(t) for t in targets) or CODE_TARGETS,
             prefix=prefix,
             method=method,
             precision=precision,
             trig=trig,
+            frames=None
+            if frames is None
+            else tuple(f.strip() for f in frames.split(",") if f.strip()),
+            derivatives=derivatives,
         )
         stages = _stages(quiet)
         files, warnings = pipeline.generate(loaded.robot, config, stages)
@@ -195,17 +243,22 @@ def generate(
 @main.command()
 @click.argument("robot_file", type=click.Path(dir_okay=False, path_type=Path))
 @click.option("--strict", is_flag=True, help="Treat warnings as errors.")
-def validate(robot_file: Path, strict: bool) -> None:
+@_prefix_option
+@_tree_options
+def validate(
+    robot_file: Path, strict: bool, prefix: str | None, tip: str | None, lock: tuple[str, ...]
+) -> None:
     """Check a robot description and print a one-line summary."""
 
     def action() -> None:
         from .derive import derive
 
-        robot = _load(robot_file, strict).robot
+        robot = _load(robot_file, strict, tip, lock, prefix).robot
         _warn(pipeline.mass_matrix_warnings(robot, derive(robot)), strict)
-        joints = "".join("R" if link.joint.value == "revolute" else "P" for link in robot.links)
+        joints = "".join("R" if joint.value == "revolute" else "P" for joint in robot.joints)
+        form = f"{robot.convention.value} DH" if robot.convention.is_dh else "joint frames"
         click.echo(
-            f"{robot_file}: {robot.name}: {robot.dof} DOF ({joints}), {robot.convention.value} DH, "
+            f"{robot_file}: {robot.name}: {robot.dof} DOF ({joints}), {form}, "
             f"total mass {robot.total_mass:.6g} kg"
         )
 
@@ -220,7 +273,18 @@ def validate(robot_file: Path, strict: bool) -> None:
 @click.option("--timings", is_flag=True, help="Show the derivation time per stage.")
 @click.option("--json", "as_json", is_flag=True, help="Print the information as JSON, for scripts.")
 @click.option("--strict", is_flag=True, help="Treat warnings as errors.")
-def info(robot_file: Path, base: bool, timings: bool, as_json: bool, strict: bool) -> None:
+@_prefix_option
+@_tree_options
+def info(
+    robot_file: Path,
+    base: bool,
+    timings: bool,
+    as_json: bool,
+    strict: bool,
+    prefix: str | None,
+    tip: str | None,
+    lock: tuple[str, ...],
+) -> None:
     """Show the robot as a table and what each generated function costs."""
 
     def action() -> None:
@@ -230,7 +294,7 @@ def info(robot_file: Path, base: bool, timings: bool, as_json: bool, strict: boo
         from .progress import Stages
         from .report import format_info, robot_info
 
-        robot = _load(robot_file, strict).robot
+        robot = _load(robot_file, strict, tip, lock, prefix).robot
         stages = Stages()
         unit = code_unit(robot, GenerateConfig(targets=()), stages)  # counts only, no source
         data = robot_info(robot, unit, stages.times if timings else None, base)
@@ -249,7 +313,16 @@ def info(robot_file: Path, base: bool, timings: bool, as_json: bool, strict: boo
     help="Random states to compare at.",
 )
 @click.option("--seed", default=0, show_default=True, help="Seed of the random states.")
-def check(robot_file: Path, states: int, seed: int) -> None:
+@_prefix_option
+@_tree_options
+def check(
+    robot_file: Path,
+    states: int,
+    seed: int,
+    prefix: str | None,
+    tip: str | None,
+    lock: tuple[str, ...],
+) -> None:
     """Compile the generated C here and compare it with the independent numeric Lagrangian.
 
     Prints the worst error of every function and PASS or FAIL; exit status 0 or 1.
@@ -257,11 +330,16 @@ def check(robot_file: Path, states: int, seed: int) -> None:
 
     def action() -> None:
         from .check import CompileError, check_robot
+        from .frontend import is_urdf
+        from .robot_file import write_robot_yaml
 
-        robot = _load(robot_file, False).robot
+        robot = _load(robot_file, False, tip, lock, prefix).robot
         sources = generate_sources(robot, GenerateConfig(targets=(Target.C,)))
+        text = None  # the reference reads YAML: give it the model as robot_file writes it
+        if tip is not None or lock or is_urdf(robot_file, robot_file.read_bytes()):
+            text = write_robot_yaml(robot)
         try:
-            result = check_robot(robot_file, robot, sources, states, seed)
+            result = check_robot(robot_file, robot, sources, states, seed, text)
         except CompileError as exc:
             click.echo(f"dyngen check: the generated code does not compile here:\n{exc}", err=True)
             sys.exit(EXIT_INVALID)
@@ -290,20 +368,74 @@ def check(robot_file: Path, states: int, seed: int) -> None:
     show_default=True,
     help="PNG file to write.",
 )
-def show(robot_file: Path, q_text: str | None, output: Path) -> None:
+@_prefix_option
+@_tree_options
+def show(
+    robot_file: Path,
+    q_text: str | None,
+    output: Path,
+    prefix: str | None,
+    tip: str | None,
+    lock: tuple[str, ...],
+) -> None:
     """Draw the chain at a configuration: links, frames, joint axes, centres of mass, gravity."""
 
     def action() -> None:
         from .show import show as draw
 
         try:
-            path = draw(robot_file, q_text, output)
+            robot = _load(robot_file, False, tip, lock, prefix).robot
+            path = draw(robot_file, q_text, output, robot)
         except ValueError as exc:
             raise click.BadParameter(str(exc), param_hint="--q") from exc
         except ImportError as exc:
             click.echo(f"dyngen show: {exc}", err=True)
             sys.exit(EXIT_INVALID)
         click.echo(f"wrote {path}", err=True)
+
+    _run(action)
+
+
+@main.command()
+@click.argument("robot_file", type=click.Path(dir_okay=False, path_type=Path))
+@click.option(
+    "--output",
+    "-o",
+    "output",
+    required=True,
+    type=click.Path(dir_okay=False, path_type=Path),
+    help="Robot YAML file to write (joint-frame form for a URDF).",
+)
+@click.option("--strict", is_flag=True, help="Treat warnings as errors.")
+@_prefix_option
+@_tree_options
+def convert(
+    robot_file: Path,
+    output: Path,
+    strict: bool,
+    prefix: str | None,
+    tip: str | None,
+    lock: tuple[str, ...],
+) -> None:
+    """Write ROBOT_FILE (a URDF, or a robot YAML file) as an equivalent robot YAML file.
+
+    Fixed joints are merged and held joints folded in as dyngen models them, so the YAML
+    generates the same code; add motors, friction and runtime parameters to it by hand.
+    """
+
+    def action() -> None:
+        from . import files as output_files
+        from .robot_file import write_robot_yaml
+
+        robot = _load(robot_file, strict, tip, lock, prefix).robot
+        options = " ".join([f"--tip {tip}"] * (tip is not None) + [f"--lock {x}" for x in lock])
+        header = f"written by dyngen convert from {robot_file.name}" + (
+            f" ({options})" if options else ""
+        )
+        header += "".join(f"\n{note}" for note in robot.notes)
+        text = write_robot_yaml(robot, header)
+        changed = output_files.write_outputs(output.parent, {output.name: text})
+        click.echo(f"{'wrote' if changed else 'unchanged'} {output}", err=True)
 
     _run(action)
 
@@ -329,8 +461,19 @@ def _warn(warnings: list[Diagnostic], strict: bool) -> None:
     _report(warnings)
 
 
-def _load(robot_file: Path, strict: bool):
-    loaded = load_robot(robot_file)
+def _load(
+    robot_file: Path,
+    strict: bool,
+    tip: str | None = None,
+    lock: tuple[str, ...] = (),
+    prefix: str | None = None,
+):
+    """The robot of a URDF or robot YAML file (see :mod:`dyngen.frontend`); warnings reported."""
+    from .frontend import load_robot_file, parse_lock
+
+    loaded = load_robot_file(
+        robot_file, str(robot_file), tip, parse_lock(lock, str(robot_file)), prefix
+    )
     if strict and loaded.warnings:
         raise InputError(
             [
