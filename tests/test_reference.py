@@ -1644,7 +1644,6 @@ TWIN_URDF = """<?xml version="1.0"?>
   <joint name="j_finger" type="revolute">
     <parent link="l3"/><child link="finger"/>
     <origin xyz="0.03 0 0.1"/>
-    <axis xyz="1 0 0"/>
     <mimic joint="j3" multiplier="-0.5" offset="0.1"/>
     <limit lower="-1" upper="1" effort="1" velocity="1"/>
   </joint>
@@ -1656,8 +1655,9 @@ TWIN_URDF = """<?xml version="1.0"?>
 
 
 def twin_yaml() -> dict[str, Any]:
-    """TWIN_URDF written by hand in the frame form: axes normalised, inertial frames rotated
-    into link axes (I = R I' R^T, test-side), continuous as revolute, the root's mass dropped."""
+    """TWIN_URDF written by hand in the frame form: axes normalised (URDF's default axis is
+    x), inertial frames rotated into link axes (I = R I' R^T, test-side), continuous as
+    revolute, the root's mass dropped."""
 
     def inertial(
         xyz: list[float], rpy: list[float], mass: float, diag: list[float], off: list[float]
@@ -2049,3 +2049,19 @@ def test_random_trees_agree_with_pinocchio(seed: int) -> None:
     assert errors["B"] <= 1e-13 and errors["G"] <= 1e-13, errors
     assert max(errors["c"], errors["C"], errors["tau"], errors["Jdot_qd"]) <= 1e-10, errors
     assert max(errors["pose"], errors["J"], errors["J_local"]) <= 1e-13, errors
+
+
+def test_a_mimic_of_a_fixed_joint_is_held_at_its_offset() -> None:
+    """A mimic whose master is fixed (value 0) is held at q = offset, like a fixed joint there."""
+    follower = yaml.safe_load(TIP_TREE)
+    follower["links"][0] = dict(follower["links"][0], joint="fixed")
+    follower["links"][2] = dict(
+        follower["links"][2], mimic={"joint": "ja1", "multiplier": 2, "offset": 0.15}
+    )
+    robot = ReferenceRobot.from_yaml(yaml.safe_dump(follower))
+    assert robot.joint_names == ("jb1", "jb3", "ja3")
+    fixed = ReferenceRobot.from_yaml(yaml.safe_dump(freeze(follower, {"ja2": 0.15})))
+    assert compare_dynamics(robot, fixed, np.random.default_rng(2)) <= 1e-11
+    other = ReferenceRobot.from_yaml(yaml.safe_dump(freeze(follower, {"ja2": 0.0})))  # control
+    q = np.array([0.3, -0.2, 0.5])
+    assert err(other.frame_pose("a3", q), robot.frame_pose("a3", q), 1.0) > 0.1
