@@ -1,7 +1,8 @@
 """Derivatives of the dynamics, for trajectory optimisation, MPC and DDP.
 
-Inverse dynamics τ(q, q̇, q̈) is differentiated in forward mode on the expression graph, one
-tangent per coordinate (∂τ/∂q̈ = B is generated already). Forward dynamics q̈ = FD(q, q̇, τ)
+Inverse dynamics τ(q, q̇, q̈) is differentiated in q in forward mode on the expression graph,
+one tangent per coordinate; in q̇ it is 2 C + ∂τ_f/∂q̇ (below); ∂τ/∂q̈ = B is generated
+already. Forward dynamics q̈ = FD(q, q̇, τ)
 satisfies τ = ID(q, q̇, FD(q, q̇, τ)), so (Carpentier & Mansard 2018)
 
     ∂q̈/∂q = −B⁻¹ ∂ID/∂q |_{q̈ = FD},   ∂q̈/∂q̇ = −B⁻¹ ∂ID/∂q̇ |_{q̈ = FD},   ∂q̈/∂τ = B⁻¹,
@@ -16,24 +17,38 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 
-from ..expr import Expr, derivative, substitute
+from ..expr import Expr, ExprGraph, ancestors, derivative, substitute
 from . import Dynamics
 from .common import SingularMassMatrix, factorise, solve_factorised
 
 Matrix = tuple[tuple[Expr, ...], ...]
 
 
-def _jacobian(outputs: Sequence[Expr], wrt: Sequence[Expr]) -> Matrix:
+def _jacobian(outputs: Sequence[Expr], wrt: Sequence[Expr], graph: ExprGraph) -> Matrix:
     """∂outputs/∂wrt as an N × len(wrt) matrix, one forward-mode pass per column."""
-    columns = [derivative(outputs, {w: 1.0}) for w in wrt]
+    lifted = [graph.lift(x) for x in outputs]
+    order = ancestors(lifted)
+    columns = [derivative(lifted, {w: 1.0}, order) for w in wrt]
     return tuple(tuple(columns[c][r] for c in range(len(wrt))) for r in range(len(outputs)))
 
 
 def inverse_dynamics_derivatives(dynamics: Dynamics) -> tuple[Matrix, Matrix]:
-    """(∂τ/∂q, ∂τ/∂q̇), each N × N, row i the derivatives of τ_i."""
+    """(∂τ/∂q, ∂τ/∂q̇), each N × N, row i the derivatives of τ_i.
+
+    ∂τ/∂q by forward mode. ∂τ/∂q̇ from the Christoffel matrix: C q̇ = Σ_jk Γ_ijk q̇_j q̇_k
+    with Γ_ijk = Γ_ikj, so ∂(C q̇)_i/∂q̇_j = 2 Σ_k Γ_ijk q̇_k = 2 C_ij, and
+    ∂τ/∂q̇ = 2 C(q, q̇) + ∂τ_f/∂q̇ — the recursive C costs about half a forward-mode pass
+    per coordinate.
+    """
     sym = dynamics.symbols
-    tau = dynamics.inverse_dynamics
-    return _jacobian(tau, sym.q), _jacobian(tau, sym.qd)
+    graph = dynamics.graph
+    d_dq = _jacobian(dynamics.inverse_dynamics, sym.q, dynamics.symbols.graph)
+    d_friction = _jacobian(dynamics.friction, sym.qd, graph)
+    d_dqd = tuple(
+        tuple(graph.add(graph.mul(2.0, c), f) for c, f in zip(c_row, f_row, strict=True))
+        for c_row, f_row in zip(dynamics.coriolis_matrix, d_friction, strict=True)
+    )
+    return d_dq, d_dqd
 
 
 def mass_matrix_inverse(dynamics: Dynamics) -> Matrix | None:
