@@ -148,7 +148,7 @@ def main() -> None:
     "--derivatives",
     is_flag=True,
     help="Also write inverse_dynamics_derivatives, forward_dynamics_derivatives and "
-    "mass_matrix_inverse (large: about 15 000 operations for a 7-joint arm).",
+    "mass_matrix_inverse (large: about 12 000 operations for a 7-joint arm).",
 )
 @click.option(
     "--check",
