@@ -103,3 +103,16 @@ def reference_standard_parameters(reference) -> np.ndarray:
             link.coulomb_neg,
         ]
     return np.array(links + joints)
+
+
+def optional_module(name: str, package: str):
+    """``import name``, or skip naming the pip package that provides it (outside CI); in CI
+    (env CI=true) a missing optional package is an error: the test extras install it."""
+    import importlib
+
+    try:
+        return importlib.import_module(name)
+    except ImportError:
+        if IN_CI:
+            raise RuntimeError(f"{name} is required in CI (pip install '.[test]' installs {package})") from None
+        pytest.skip(f"{name} not installed (pip install {package})")

@@ -19,7 +19,7 @@ from ..derive.regressor import parameter_names
 from ..errors import Diagnostic
 from ..functions import BASE_REGRESSOR, INPUTS, MATRIX, REGRESSOR, SCALAR, GeneratedFunction
 from ..model import Parameter, Robot
-from .printers import CPrinter, NumpyPrinter
+from .printers import CPrinter, ExpressionPrinter, UfuncPrinter
 
 
 class Target(str, Enum):
@@ -106,7 +106,7 @@ def render(target: Target, unit: CodeUnit) -> dict[str, str]:
     printer = (
         CPrinter(unit.precision, f"{unit.prefix.upper()}_FMA")
         if target is Target.C
-        else NumpyPrinter()
+        else ExpressionPrinter()
     )
     context = {
         "robot": unit.robot,
@@ -122,6 +122,7 @@ def render(target: Target, unit: CodeUnit) -> dict[str, str]:
         "c_signature": lambda f: c_signature(unit.prefix, unit.precision, f),
         "literal": printer.literal,
         "trig": unit.trig,
+        "kernel": UfuncPrinter().kernel,
         "angle_array": _angle_array,
         "standard": unit.standard,
         "standard_names": parameter_names(unit.robot.dof),

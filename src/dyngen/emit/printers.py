@@ -9,9 +9,10 @@ and the expression graph round every operation.
 from __future__ import annotations
 
 import struct
+from dataclasses import dataclass
 
 from ..expr import ADD, COS, DIV, MUL, NEG, SIGN, SIN, SUB
-from ..optimise import Input, Literal, Op, Temp, Term, Trig
+from ..optimise import Assign, Input, Literal, Op, Store, Temp, Term, Trig
 
 _PRECEDENCE = {ADD: 1, SUB: 1, MUL: 2, DIV: 2, NEG: 3}
 _ATOM = 4
@@ -145,3 +146,171 @@ class NumpyPrinter(Printer):
 
     def sign(self, argument: str) -> str:
         return f"float(({argument} > 0.0) - ({argument} < 0.0))"
+
+
+class ExpressionPrinter(NumpyPrinter):
+    """Python against an array namespace ``m``: ``sin(x)``, ``cos(x)``, ``sign(x)`` are the
+    namespace's (``math`` on floats, ``jax.numpy``, ``casadi``), bound to locals in each body;
+    arithmetic is Python's operators, which floats, JAX arrays and CasADi SX/MX all overload."""
+
+    def call(self, function: str, argument: str) -> str:
+        return f"{function}({argument})"
+
+    def sign(self, argument: str) -> str:
+        return f"sign({argument})"
+
+
+_UFUNC = {ADD: "add", SUB: "sub", MUL: "mul", DIV: "div", NEG: "neg"}
+
+
+@dataclass(frozen=True)
+class Kernel:
+    """One function's body as in-place NumPy ufunc calls on a chunk of states.
+
+    Each operation is one ufunc call with an explicit output (``mul(x, y, b3)``): no
+    temporary array is allocated while the kernel runs. ``lines`` read the input rows
+    (``q0`` … of shape (K,) or (1,)), the sine and cosine rows ``s0``/``c0`` … and write the
+    output rows ``o[m]``; scratch rows ``b0`` … are reused as soon as their value is dead
+    (linear scan over the statements in their register-pressure order), so ``buffers`` is
+    the number of values live at once, which sets how many states fit in cache per chunk.
+    ``constants`` are the output elements that do not depend on the inputs: (row, value),
+    written once per call, not per chunk.
+    """
+
+    lines: tuple[str, ...]
+    buffers: int
+    constants: tuple[tuple[int, float], ...]
+
+
+class UfuncPrinter:
+    """Prints a :class:`~dyngen.optimise.Program` as a :class:`Kernel` of in-place ufunc calls.
+
+    It reads :attr:`Program.statements` (one operation, or one a·b ± c, per statement, in
+    the order that keeps few temporaries live): an a·b ± c becomes a multiply into the
+    destination and an add in place. The C-only rewrite p·1 ± q is printed as p ± q (both
+    round the same). A temporary stored into exactly one output element (the first, if
+    several) is computed in that output row directly, without a copy.
+    """
+
+    def literal(self, value: float) -> str:
+        return repr(value)
+
+    def kernel(self, program) -> Kernel:
+        statements = program.statements
+        last_use: dict[int, int] = {}
+        homes: dict[int, int] = {}  # temp → the output row it is computed in
+        for position, s in enumerate(statements):
+            for t in _temps(s.term, []):
+                last_use[t] = position
+            if isinstance(s, Store) and isinstance(_unwrap(s.term), Temp):
+                homes.setdefault(_unwrap(s.term).index, s.index)
+        lines: list[str] = []
+        constants: list[tuple[int, float]] = []
+        names: dict[int, str] = {}
+        free: list[int] = []
+        count = [0]
+
+        def allocate() -> str:
+            if free:
+                return f"b{free.pop()}"
+            count[0] += 1
+            return f"b{count[0] - 1}"
+
+        def release(name: str) -> None:
+            if name.startswith("b"):
+                free.append(int(name[1:]))
+
+        def leaf(t: Term) -> str:
+            if isinstance(t, Literal):
+                return self.literal(t.value)
+            if isinstance(t, Input):
+                return f"{t.array}{t.index}"
+            if isinstance(t, Trig):
+                return f"{t.kind}{t.slot}"
+            assert isinstance(t, Temp)
+            return names[t.index]
+
+        def emit(t: Op, dest, dying: list[int]) -> str:
+            """Emit the ufunc calls of ``t``; ``dest()`` names where its value goes."""
+            args, scratch = [], []
+            for a in t.args:
+                a = _unwrap(a)
+                if isinstance(a, Op):
+                    name = emit(a, allocate, [])
+                    scratch.append(name)
+                    args.append(name)
+                else:
+                    args.append(leaf(a))
+            for temp in dying:  # dead after this operation: the output may overwrite it
+                release(names[temp])
+            for name in scratch:
+                release(name)
+            out = dest()
+            if t.op == SIGN:
+                x = args[0]
+                lines.append(f"sub(gt({x}, 0.0), lt({x}, 0.0), {out}, dtype=float)")
+            elif t.op in (SIN, COS):
+                lines.append(f"{'sin' if t.op == SIN else 'cos'}({args[0]}, {out})")
+            else:
+                lines.append(f"{_UFUNC[t.op]}({', '.join(args)}, {out})")
+            return out
+
+        angles = program.angles
+        if angles:
+            first = angles[0]
+            direct = all(
+                isinstance(a, Input) and a.array == first.array and a.index == first.index + k
+                for k, a in enumerate(angles)
+            )
+            if direct:
+                end = first.index + len(angles)
+                lines.append(f"sincos({first.array}[{first.index}:{end}], sn, cs)")
+            else:
+                for k, a in enumerate(angles):
+                    if isinstance(a, Op):
+                        emit(a, lambda k=k: f"ang[{k}]", [])
+                    else:
+                        lines.append(f"copyto(ang[{k}], {leaf(a)})")
+                lines.append("sincos(ang, sn, cs)")
+            slots = range(len(angles))
+            lines.append(f"{''.join(f's{k}, ' for k in slots)}= sn")
+            lines.append(f"{''.join(f'c{k}, ' for k in slots)}= cs")
+        for position, s in enumerate(statements):
+            dying = [t for t in dict.fromkeys(_temps(s.term, [])) if last_use[t] == position]
+            term = _unwrap(s.term)
+            if isinstance(s, Assign):
+                if s.temp in homes:
+                    row = f"y{homes[s.temp]}"
+                    lines.append(f"{row} = o[{homes[s.temp]}]")
+                    names[s.temp] = emit(term, lambda row=row: row, dying)
+                else:
+                    names[s.temp] = emit(term, allocate, dying)
+                continue
+            if isinstance(term, Literal):
+                constants.append((s.index, term.value))
+            elif isinstance(term, Temp) and homes[term.index] == s.index:
+                pass  # computed in place
+            elif isinstance(term, Op):
+                emit(term, lambda s=s: f"o[{s.index}]", dying)
+            else:
+                lines.append(f"copyto(o[{s.index}], {leaf(term)})")
+            for temp in dying:
+                if not (isinstance(term, Op)):
+                    release(names[temp])
+        return Kernel(tuple(lines), count[0], tuple(constants))
+
+
+def _unwrap(t: Term) -> Term:
+    """p for the C target's p·1 (see optimise._keep_sum_and_difference_products)."""
+    while isinstance(t, Op) and t.op == MUL and t.args[1] == Literal(1.0):
+        t = t.args[0]
+    return t
+
+
+def _temps(t: Term, out: list[int]) -> list[int]:
+    if isinstance(t, Temp):
+        out.append(t.index)
+    elif isinstance(t, Op):
+        for a in t.args:
+            _temps(a, out)
+    return out
