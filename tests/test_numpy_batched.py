@@ -59,7 +59,9 @@ def assert_equal_to_loop(batch, single, what):
     scale = max(1.0, float(np.max(np.abs(single)))) if single.size else 1.0
     assert batch.shape == single.shape, (what, batch.shape, single.shape)
     err = float(np.max(np.abs(batch - single))) if single.size else 0.0
-    assert err <= RTOL * scale, f"{what}: batch differs from single calls by {err:.2e} (scale {scale:.3g})"
+    assert err <= RTOL * scale, (
+        f"{what}: batch differs from single calls by {err:.2e} (scale {scale:.3g})"
+    )
 
 
 def check_batches(module, seed):
@@ -103,14 +105,18 @@ def test_broadcasting(bundled):
     q = rng.uniform(-3, 3, (30, n))
     qd = rng.uniform(-2, 2, n)  # one velocity for every position
     assert_equal_to_loop(
-        bundled.coriolis_vector(q, qd), loop(bundled.coriolis_vector, [q, qd], (30,)), "q (K, N), qd (N,)"
+        bundled.coriolis_vector(q, qd),
+        loop(bundled.coriolis_vector, [q, qd], (30,)),
+        "q (K, N), qd (N,)",
     )
     q = rng.uniform(-3, 3, (4, 1, n))
     qd = rng.uniform(-2, 2, (1, 6, n))
     qdd = rng.uniform(-2, 2, (6, n))
     tau = bundled.inverse_dynamics(q, qd, qdd)
     assert tau.shape == (4, 6, n)
-    assert_equal_to_loop(tau, loop(bundled.inverse_dynamics, [q, qd, qdd], (4, 6)), "(4,1,N) (1,6,N) (6,N)")
+    assert_equal_to_loop(
+        tau, loop(bundled.inverse_dynamics, [q, qd, qdd], (4, 6)), "(4,1,N) (1,6,N) (6,N)"
+    )
 
 
 def test_parameters_broadcast(tmp_path):
@@ -149,7 +155,10 @@ def test_single_calls_keep_their_types(bundled):
 
 def test_errors_name_the_argument_and_shape(bundled):
     n = bundled.DOF
-    with pytest.raises(ValueError, match=rf"q must have shape \({n},\) or \(\.\.\., {n}\); got shape \(4, {n + 1}\)"):
+    with pytest.raises(
+        ValueError,
+        match=rf"q must have shape \({n},\) or \(\.\.\., {n}\); got shape \(4, {n + 1}\)",
+    ):
         bundled.mass_matrix(np.zeros((4, n + 1)))
     with pytest.raises(ValueError, match=r"qd must have shape .*got shape \(\)"):
         bundled.coriolis_vector(np.zeros(n), 1.0)
@@ -204,7 +213,9 @@ def test_jax_jit_vmap_and_jacobian(panda):
         assert_equal_to_loop(np.asarray(got), np.asarray(expected), f"jax.jit {name}")
     Q = rng.uniform(-2, 2, (6, 7))
     assert_equal_to_loop(np.asarray(jax.vmap(panda.mass_matrix)(Q)), panda.mass_matrix(Q), "vmap")
-    assert_equal_to_loop(np.asarray(panda.mass_matrix(jnp.asarray(Q))), panda.mass_matrix(Q), "jax batch")
+    assert_equal_to_loop(
+        np.asarray(panda.mass_matrix(jnp.asarray(Q))), panda.mass_matrix(Q), "jax batch"
+    )
     jacobian = jax.jit(jax.jacfwd(panda.inverse_dynamics))(jnp.asarray(q), qd, qdd)
     fd = central_jacobian(lambda x: panda.inverse_dynamics(x, qd, qdd), q)
     assert np.max(np.abs(np.asarray(jacobian) - fd)) <= 1e-7 * max(1.0, np.max(np.abs(fd)))

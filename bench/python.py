@@ -1,0 +1,213 @@
+"""dyngen's generated NumPy module side by side with Pinocchio's Python bindings.
+
+    pip install pin                  # Pinocchio (PyPI "pin")
+    python bench/python.py [robots/puma560.yaml robots/panda.yaml] [--states 10000] [--repeat 7]
+
+For every robot, in one run: the Pinocchio model of bench/pinocchio_model.py (the same
+joint placements and inertias as the YAML, checked there against dyngen), and dyngen's
+NumPy module generated from the same file. Per function:
+
+- Pinocchio: one Python call (µs), cycling over pre-generated random states: what a
+  Python user pays per state, since its functions take one state at a time;
+- dyngen, one state (µs): a 1-D call;
+- dyngen, a batch: one call on ``--states`` states, in µs per state;
+- ratios: dyngen's time over Pinocchio's per-call time (below 1: dyngen is faster).
+
+Each timing is the median of ``--repeat`` repetitions, interleaved (dyngen batch,
+Pinocchio, dyngen single) so that the load of this shared machine affects all three
+alike. Values are checked first: dyngen's and Pinocchio's results agree (the regressor
+through Y π = τ, since Pinocchio orders its parameters differently and has no motor or
+friction columns).
+
+Functions, dyngen / Pinocchio:
+  mass_matrix        crba (upper triangle; not symmetrised when timed)
+  inverse_dynamics   rnea (+ joint friction, added after it, for robots that have it: not timed)
+  bias_torques       nonLinearEffects (C q̇ + G; + friction likewise)
+  coriolis_matrix    computeCoriolisMatrix
+  gravity            computeGeneralizedGravity
+  regressor          computeJointTorqueRegressor
+
+Writes bench/results/python.md.
+"""
+
+from __future__ import annotations
+
+import argparse
+import datetime as dt
+import os
+import platform
+import statistics
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+HERE = Path(__file__).resolve().parent
+ROOT = HERE.parent
+sys.path.insert(0, str(HERE))
+
+import pinocchio_model as pm  # noqa: E402
+
+FUNCTIONS = {  # dyngen name -> (Pinocchio name, dyngen inputs)
+    "mass_matrix": ("crba", ("q",)),
+    "inverse_dynamics": ("rnea", ("q", "qd", "qdd")),
+    "bias_torques": ("nonLinearEffects", ("q", "qd")),
+    "coriolis_matrix": ("computeCoriolisMatrix", ("q", "qd")),
+    "gravity": ("computeGeneralizedGravity", ("q",)),
+    "regressor": ("computeJointTorqueRegressor", ("q", "qd", "qdd")),
+}
+TARGET = 0.2  # issue 15: per state in a batch of 10 000, at most 0.2x Pinocchio's per-call time
+
+
+def pinocchio_calls(pin, model, data):
+    return {
+        "mass_matrix": lambda q: pin.crba(model, data, q),
+        "inverse_dynamics": lambda q, qd, qdd: pin.rnea(model, data, q, qd, qdd),
+        "bias_torques": lambda q, qd: pin.nonLinearEffects(model, data, q, qd),
+        "coriolis_matrix": lambda q, qd: pin.computeCoriolisMatrix(model, data, q, qd),
+        "gravity": lambda q: pin.computeGeneralizedGravity(model, data, q),
+        "regressor": lambda q, qd, qdd: pin.computeJointTorqueRegressor(model, data, q, qd, qdd),
+    }
+
+
+def per_call(function, states: list[tuple], calls: int) -> float:
+    """µs per call of ``function`` over ``calls`` calls cycling through ``states``."""
+    count = len(states)
+    start = time.perf_counter()
+    for k in range(calls):
+        function(*states[k % count])
+    return (time.perf_counter() - start) / calls * 1e6
+
+
+def check_values(robot, dg, pin_calls, states) -> float:
+    """Largest difference between dyngen and Pinocchio over the states, relative to scale."""
+    worst = 0.0
+    for state in states:
+        q, qd, qdd = state
+        friction = pm.friction_torques(robot, qd)
+        pairs = [
+            (
+                dg.mass_matrix(q),
+                np.triu(pin_calls["mass_matrix"](q)) + np.triu(pin_calls["mass_matrix"](q), 1).T,
+            ),
+            (dg.inverse_dynamics(q, qd, qdd), pin_calls["inverse_dynamics"](q, qd, qdd) + friction),
+            (dg.bias_torques(q, qd), pin_calls["bias_torques"](q, qd) + friction),
+            (dg.coriolis_matrix(q, qd), pin_calls["coriolis_matrix"](q, qd)),
+            (dg.gravity(q), pin_calls["gravity"](q)),
+            (dg.regressor(q, qd, qdd) @ dg.PARAMETERS, dg.inverse_dynamics(q, qd, qdd)),
+        ]
+        for a, b in pairs:
+            worst = max(worst, float(np.max(np.abs(a - b))) / max(1.0, float(np.max(np.abs(b)))))
+    return worst
+
+
+def measure(path: Path, states: int, repeat: int, seed: int = 1) -> dict:
+    pin = pm.import_pinocchio()
+    robot = pm.load_dh(path)
+    model = pm.build_model(robot)
+    data = model.createData()
+    calls = pinocchio_calls(pin, model, data)
+    with tempfile.TemporaryDirectory() as tmp:
+        dg = pm.load_numpy_module(path, Path(tmp), robot.name)
+    q, qd, qdd = pm.random_states(robot.dof, states, seed)
+    arrays = {"q": q, "qd": qd, "qdd": qdd}
+    singles = [tuple(a[k] for a in (q, qd, qdd)) for k in range(256)]
+    error = check_values(robot, dg, calls, singles[:32])
+    rows = {}
+    for name, (pin_name, inputs) in FUNCTIONS.items():
+        function = getattr(dg, name)
+        batch_args = [arrays[i] for i in inputs]
+        one = [tuple(s[("q", "qd", "qdd").index(i)] for i in inputs) for s in singles]
+        single_calls = max(50, min(2000, int(2e5 / max(1, len(function.__doc__)))))
+        function(*batch_args)  # warm up
+        batch, pinocchio, single = [], [], []
+        for _ in range(repeat):
+            start = time.perf_counter()
+            function(*batch_args)
+            batch.append((time.perf_counter() - start) / states * 1e6)
+            pinocchio.append(per_call(calls[name], one, 5000))
+            single.append(per_call(function, one, single_calls))
+        rows[name] = {
+            "pinocchio": pin_name,
+            "pin_us": statistics.median(pinocchio),
+            "single_us": statistics.median(single),
+            "batch_us": statistics.median(batch),
+        }
+    return {
+        "robot": robot.name,
+        "dof": robot.dof,
+        "error": error,
+        "rows": rows,
+        "pin_version": pin.__version__,
+    }
+
+
+def markdown(results: list[dict], states: int, repeat: int, load: tuple[float, float]) -> str:
+    now = dt.datetime.now(dt.timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
+    cpu = platform.processor() or platform.machine()
+    lines = [
+        "# dyngen's NumPy module vs Pinocchio's Python bindings",
+        "",
+        f"- date: {now}; machine: {cpu}, {os.cpu_count()} cores, shared with other work "
+        f"(1-min load average {load[0]:.2f} at the start, {load[1]:.2f} at the end)",
+        f"- Pinocchio {results[0]['pin_version']} (PyPI `pin`), NumPy {np.__version__}, "
+        f"Python {platform.python_version()}",
+        f"- batch: one call on {states} random states (|q| ≤ π, |q̇| ≤ 2, |q̈| ≤ 5), µs per state; "
+        "single and Pinocchio: µs per call over 256 states; each the median of "
+        f"{repeat} interleaved repetitions",
+        "- ratio = dyngen / Pinocchio per call (below 1: dyngen is faster); issue 15's target for "
+        f"the batch: ≤ {TARGET}",
+        "- largest difference from Pinocchio over 32 states, relative to scale: "
+        + ", ".join(f"{r['robot']} {r['error']:.1e}" for r in results),
+        "",
+        "| robot | function | Pinocchio | µs Pinocchio | µs dyngen single | ratio | "
+        "µs/state dyngen batch | ratio | ≤ 0.2 |",
+        "|---|---|---|---:|---:|---:|---:|---:|:-:|",
+    ]
+    for r in results:
+        for name, row in r["rows"].items():
+            ratio_single = row["single_us"] / row["pin_us"]
+            ratio_batch = row["batch_us"] / row["pin_us"]
+            lines.append(
+                f"| {r['robot']} | {name} | {row['pinocchio']} | {row['pin_us']:.2f} | "
+                f"{row['single_us']:.2f} | {ratio_single:.1f} | {row['batch_us']:.3f} | "
+                f"{ratio_batch:.2f} | {'yes' if ratio_batch <= TARGET else 'no'} |"
+            )
+    return "\n".join(lines) + "\n"
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(
+        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
+    parser.add_argument(
+        "robots",
+        nargs="*",
+        type=Path,
+        default=[ROOT / "robots" / "puma560.yaml", ROOT / "robots" / "panda.yaml"],
+    )
+    parser.add_argument(
+        "--states", type=int, default=10000, help="states per batch (default 10000)"
+    )
+    parser.add_argument(
+        "--repeat", type=int, default=7, help="repetitions, median taken (default 7)"
+    )
+    parser.add_argument("--output", type=Path, default=HERE / "results" / "python.md")
+    parser.add_argument(
+        "--dyngen-src", type=Path, help="use the dyngen package in this folder (holding dyngen/)"
+    )
+    args = parser.parse_args(argv)
+    pm.use_dyngen_src(args.dyngen_src)
+    load_start = os.getloadavg()[0]
+    results = [measure(path, args.states, args.repeat) for path in args.robots]
+    text = markdown(results, args.states, args.repeat, (load_start, os.getloadavg()[0]))
+    args.output.parent.mkdir(parents=True, exist_ok=True)
+    args.output.write_text(text)
+    print(text)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
