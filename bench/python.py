@@ -13,11 +13,15 @@ NumPy module generated from the same file. Per function:
 - dyngen, a batch: one call on ``--states`` states, in µs per state;
 - ratios: dyngen's time over Pinocchio's per-call time (below 1: dyngen is faster).
 
-Each timing is the median of ``--repeat`` repetitions, interleaved (dyngen batch,
-Pinocchio, dyngen single) so that the load of this shared machine affects all three
-alike. Values are checked first: dyngen's and Pinocchio's results agree (the regressor
-through Y π = τ, since Pinocchio orders its parameters differently and has no motor or
-friction columns).
+Times are CPU time of the measuring thread (``time.thread_time``: NumPy's ufuncs and
+Pinocchio's calls run in it), not wall time: on this shared 2-core machine, wall time
+mostly measures how long the process waited for a core. Each timing is the median of
+``--repeat`` repetitions, interleaved (dyngen batch, Pinocchio, dyngen single) so that
+the cache and memory contention from other work affects all three alike.
+
+Values are checked first: dyngen's and Pinocchio's results agree; the regressor only as
+Y π = τ against dyngen's own τ, since Pinocchio orders its parameters differently and has
+no motor or friction columns.
 
 Functions, dyngen / Pinocchio:
   mass_matrix        crba (upper triangle; not symmetrised when timed)
@@ -75,10 +79,10 @@ def pinocchio_calls(pin, model, data):
 def per_call(function, states: list[tuple], calls: int) -> float:
     """µs per call of ``function`` over ``calls`` calls cycling through ``states``."""
     count = len(states)
-    start = time.perf_counter()
+    start = time.thread_time()
     for k in range(calls):
         function(*states[k % count])
-    return (time.perf_counter() - start) / calls * 1e6
+    return (time.thread_time() - start) / calls * 1e6
 
 
 def check_values(robot, dg, pin_calls, states) -> float:
@@ -124,9 +128,9 @@ def measure(path: Path, states: int, repeat: int, seed: int = 1) -> dict:
         function(*batch_args)  # warm up
         batch, pinocchio, single = [], [], []
         for _ in range(repeat):
-            start = time.perf_counter()
+            start = time.thread_time()
             function(*batch_args)
-            batch.append((time.perf_counter() - start) / states * 1e6)
+            batch.append((time.thread_time() - start) / states * 1e6)
             pinocchio.append(per_call(calls[name], one, 5000))
             single.append(per_call(function, one, single_calls))
         rows[name] = {
@@ -155,8 +159,8 @@ def markdown(results: list[dict], states: int, repeat: int, load: tuple[float, f
         f"- Pinocchio {results[0]['pin_version']} (PyPI `pin`), NumPy {np.__version__}, "
         f"Python {platform.python_version()}",
         f"- batch: one call on {states} random states (|q| ≤ π, |q̇| ≤ 2, |q̈| ≤ 5), µs per state; "
-        "single and Pinocchio: µs per call over 256 states; each the median of "
-        f"{repeat} interleaved repetitions",
+        "single and Pinocchio: µs per call over 256 states; CPU time of the thread "
+        f"(time.thread_time), each the median of {repeat} interleaved repetitions",
         "- ratio = dyngen / Pinocchio per call (below 1: dyngen is faster); issue 15's target for "
         f"the batch: ≤ {TARGET}",
         "- largest difference from Pinocchio over 32 states, relative to scale: "

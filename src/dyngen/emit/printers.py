@@ -180,6 +180,7 @@ class Kernel:
     lines: tuple[str, ...]
     buffers: int
     constants: tuple[tuple[int, float], ...]
+    literals: tuple[float, ...]  # the numbers read as k0, k1, …: 0-d arrays in the module
 
 
 class UfuncPrinter:
@@ -191,9 +192,6 @@ class UfuncPrinter:
     round the same). A temporary stored into exactly one output element (the first, if
     several) is computed in that output row directly, without a copy.
     """
-
-    def literal(self, value: float) -> str:
-        return repr(value)
 
     def kernel(self, program) -> Kernel:
         statements = program.statements
@@ -209,6 +207,7 @@ class UfuncPrinter:
         names: dict[int, str] = {}
         free: list[int] = []
         count = [0]
+        literals: dict[float, int] = {}
 
         def allocate() -> str:
             if free:
@@ -222,7 +221,7 @@ class UfuncPrinter:
 
         def leaf(t: Term) -> str:
             if isinstance(t, Literal):
-                return self.literal(t.value)
+                return f"k{literals.setdefault(t.value, len(literals))}"
             if isinstance(t, Input):
                 return f"{t.array}{t.index}"
             if isinstance(t, Trig):
@@ -248,7 +247,7 @@ class UfuncPrinter:
             out = dest()
             if t.op == SIGN:
                 x = args[0]
-                lines.append(f"sub(gt({x}, 0.0), lt({x}, 0.0), {out}, dtype=float)")
+                lines.append(f"sub(gt({x}, 0.0), lt({x}, 0.0), {out}, dtype=float)")  # as C
             elif t.op in (SIN, COS):
                 lines.append(f"{'sin' if t.op == SIN else 'cos'}({args[0]}, {out})")
             else:
@@ -297,7 +296,7 @@ class UfuncPrinter:
             for temp in dying:
                 if not (isinstance(term, Op)):
                     release(names[temp])
-        return Kernel(tuple(lines), count[0], tuple(constants))
+        return Kernel(tuple(lines), count[0], tuple(constants), tuple(literals))
 
 
 def _unwrap(t: Term) -> Term:
