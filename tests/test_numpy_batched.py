@@ -174,17 +174,22 @@ def test_errors_name_the_argument_and_shape(bundled):
 
 
 def test_nan_propagates(bundled):
-    n = bundled.DOF
+    """A NaN state gives NaN where its single call does (as the C code), and leaves the
+    other states of the batch alone."""
     rng = np.random.default_rng(7)
-    q = rng.uniform(-2, 2, (20, n))
-    q[3, 0] = np.nan
-    for function in (bundled.mass_matrix, bundled.gravity, bundled.potential_energy):
-        batch = function(q)
-        assert np.all(np.isnan(function(q[3]))) == np.all(np.isnan(batch[3]))
-        finite = np.delete(np.arange(20), 3)
-        assert np.all(np.isfinite(batch[finite]))
-    # B is built from joint 1's angle wherever the robot's first joint is revolute
-    assert np.any(np.isnan(bundled.inverse_dynamics(q, q, q)[3])) or bundled.DOF == 0
+    nan_seen = False
+    for name, function, names in functions(bundled):
+        args = states(rng, bundled, names, (20,))
+        for a in args:
+            a[3] = np.nan
+        batch = function(*args)
+        single = np.asarray(function(*[a[3] for a in args]))
+        assert np.array_equal(np.isnan(batch[3]), np.isnan(single)), name
+        nan_seen |= bool(np.any(np.isnan(single)))
+        others = np.delete(np.arange(20), 3)
+        assert np.all(np.isfinite(batch[others])), name
+        assert_equal_to_loop(batch[others], loop(function, [a[others] for a in args], (19,)), name)
+    assert nan_seen
 
 
 # --- JAX and CasADi -------------------------------------------------------------------
