@@ -12,7 +12,7 @@ import struct
 from dataclasses import dataclass
 
 from ..expr import ADD, COS, DIV, MUL, NEG, SIGN, SIN, SUB
-from ..optimise import Assign, Input, Literal, Op, Store, Temp, Term, Trig
+from ..optimise import Assign, Input, Literal, Op, Program, Store, Temp, Term, Trig
 
 _PRECEDENCE = {ADD: 1, SUB: 1, MUL: 2, DIV: 2, NEG: 3}
 _ATOM = 4
@@ -193,7 +193,7 @@ class UfuncPrinter:
     several) is computed in that output row directly, without a copy.
     """
 
-    def kernel(self, program) -> Kernel:
+    def kernel(self, program: Program) -> Kernel:
         statements = program.statements
         last_use: dict[int, int] = {}
         homes: dict[int, int] = {}  # temp → the output row it is computed in
@@ -255,6 +255,8 @@ class UfuncPrinter:
             return out
 
         angles = program.angles
+        # sines and cosines come first, as in the C target: their arguments read only inputs
+        assert not any(_temps(a, []) for a in angles), "an angle reads a temporary"
         if angles:
             first = angles[0]
             direct = all(
@@ -293,8 +295,8 @@ class UfuncPrinter:
                 emit(term, lambda s=s: f"o[{s.index}]", dying)
             else:
                 lines.append(f"copyto(o[{s.index}], {leaf(term)})")
-            for temp in dying:
-                if not (isinstance(term, Op)):
+            if not isinstance(term, Op):  # (emit released them before its output)
+                for temp in dying:
                     release(names[temp])
         return Kernel(tuple(lines), count[0], tuple(constants), tuple(literals))
 
