@@ -19,7 +19,7 @@ from ..derive.regressor import parameter_names
 from ..errors import Diagnostic
 from ..functions import BASE_REGRESSOR, INPUTS, MATRIX, REGRESSOR, SCALAR, GeneratedFunction
 from ..model import Parameter, Robot
-from .printers import CPrinter, ExpressionPrinter, UfuncPrinter
+from .printers import CPrinter, NumpyPrinter, UfuncPrinter
 
 
 class Target(str, Enum):
@@ -106,7 +106,7 @@ def render(target: Target, unit: CodeUnit) -> dict[str, str]:
     printer = (
         CPrinter(unit.precision, f"{unit.prefix.upper()}_FMA")
         if target is Target.C
-        else ExpressionPrinter()
+        else NumpyPrinter()
     )
     context = {
         "robot": unit.robot,

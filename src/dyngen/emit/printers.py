@@ -136,22 +136,14 @@ class CPrinter(Printer):
 
 
 class NumpyPrinter(Printer):
-    """Python with ``math`` calls on float scalars: inputs unpacked as ``q3``."""
+    """The NumPy target's generic bodies: Python against an array namespace ``m``, inputs
+    unpacked as ``q3``; ``sin(x)``, ``cos(x)``, ``sign(x)`` are the namespace's (``math`` on
+    floats, ``jax.numpy``, ``casadi``), bound to locals in each body, and arithmetic is
+    Python's operators, which floats, JAX arrays and CasADi SX/MX all overload. Its batch
+    kernels come from :class:`UfuncPrinter`."""
 
     def input(self, ref: Input) -> str:
         return f"{ref.array}{ref.index}"
-
-    def call(self, function: str, argument: str) -> str:
-        return f"math.{function}({argument})"
-
-    def sign(self, argument: str) -> str:
-        return f"float(({argument} > 0.0) - ({argument} < 0.0))"
-
-
-class ExpressionPrinter(NumpyPrinter):
-    """Python against an array namespace ``m``: ``sin(x)``, ``cos(x)``, ``sign(x)`` are the
-    namespace's (``math`` on floats, ``jax.numpy``, ``casadi``), bound to locals in each body;
-    arithmetic is Python's operators, which floats, JAX arrays and CasADi SX/MX all overload."""
 
     def call(self, function: str, argument: str) -> str:
         return f"{function}({argument})"
