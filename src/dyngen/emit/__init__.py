@@ -29,7 +29,7 @@ from ..functions import (
     GeneratedFunction,
 )
 from ..model import Parameter, Robot
-from .printers import CPrinter, NumpyPrinter
+from .printers import CPrinter, NumpyPrinter, UfuncPrinter
 
 
 class Target(str, Enum):
@@ -141,6 +141,7 @@ def render(target: Target, unit: CodeUnit) -> dict[str, str]:
         "c_signature": lambda f: c_signature(unit.prefix, unit.precision, f),
         "literal": printer.literal,
         "trig": unit.trig,
+        "kernel": UfuncPrinter().kernel,
         "angle_array": _angle_array,
         "standard": unit.standard,
         "standard_names": parameter_names(unit.robot),
