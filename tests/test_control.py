@@ -162,3 +162,51 @@ def test_generated_c_computes_what_the_graph_does(tmp_path):
             assert_close(local, at(frame.jacobian_local, q), 1e-13, f"J local {name}")
             (acc,) = lib.call(f"jacobian_dot_qd_{name}", [q, qd], [(6,)])
             assert_close(acc, at(frame.jacobian_dot_qd, q, qd), 1e-12, f"Jdot qd {name}")
+
+
+def test_numpy_module_has_the_same_functions_batched(tmp_path):
+    """The Python target's frames and derivatives: the C values, one state and batched; the
+    two-output functions return a pair."""
+    from conftest import compile_shared, load_module, run_generate
+
+    from dyngen.check import CDynamics
+
+    path = ROOT / "robots" / "panda.yaml"
+    run_generate(path, tmp_path, "--derivatives")
+    lib = CDynamics(compile_shared(tmp_path / "panda_dynamics.c"), "panda", 7)
+    module = load_module(tmp_path / "panda_dynamics.py")
+    rng = np.random.default_rng(9)
+    q, qd, qdd = (rng.uniform(-1, 1, (300, 7)) for _ in range(3))
+    n = (7, 7)
+    batch_tau = module.inverse_dynamics_derivatives(q, qd, qdd)
+    batch_qdd = module.forward_dynamics_derivatives(q, qd, qdd)
+    batch_pose, batch_jdot = module.pose_link7(q), module.jacobian_dot_qd_link7(q, qd)
+    assert batch_pose.shape == (300, 4, 4) and batch_jdot.shape == (300, 6)
+    for k in (0, 1, 299):
+        one = module.inverse_dynamics_derivatives(q[k], qd[k], qdd[k])
+        assert isinstance(one, tuple) and len(one) == 2
+        for got, batch, want in zip(
+            one, batch_tau, lib.call("inverse_dynamics_derivatives", [q[k], qd[k], qdd[k]], [n, n])
+        ):
+            assert_close(got, want, 1e-12, "dtau one")
+            assert_close(batch[k], want, 1e-12, "dtau batch")
+        for batch, want in zip(
+            batch_qdd, lib.call("forward_dynamics_derivatives", [q[k], qd[k], qdd[k]], [n, n])
+        ):
+            assert_close(batch[k], want, 1e-11, "dqdd batch")
+        assert_close(
+            module.mass_matrix_inverse(q[k]),
+            lib.call("mass_matrix_inverse", [q[k]], [n])[0],
+            1e-12,
+            "Binv",
+        )
+        assert_close(batch_pose[k], lib.call("pose_link7", [q[k]], [(4, 4)])[0], 1e-13, "pose")
+        assert_close(
+            module.jacobian_link7(q[k]), lib.call("jacobian_link7", [q[k]], [(6, 7)])[0], 1e-13, "J"
+        )
+        assert_close(
+            batch_jdot[k],
+            lib.call("jacobian_dot_qd_link7", [q[k], qd[k]], [(6,)])[0],
+            1e-12,
+            "Jdot",
+        )

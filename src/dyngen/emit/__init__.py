@@ -26,6 +26,7 @@ from ..functions import (
     REGRESSOR,
     SCALAR,
     SPATIAL,
+    Function,
     GeneratedFunction,
 )
 from ..model import Parameter, Robot
@@ -91,6 +92,22 @@ def output_size(prefix: str, kind: str) -> str:
     }.get(kind, f"{p}_DOF")
 
 
+def output_shape(spec: Function, dof: int, standard: int, base: int) -> str:
+    """The NumPy shape of one state's output, as Python source (a pair stacks as (2 N, N))."""
+    if spec.kind == SCALAR:
+        return "()"
+    if spec.second_output is not None:
+        return f"({2 * dof}, DOF)"
+    return {
+        MATRIX: f"(DOF, {dof})",
+        REGRESSOR: f"(DOF, {standard})",
+        BASE_REGRESSOR: f"(DOF, {base})",
+        POSE: "(4, 4)",
+        JACOBIAN: "(6, DOF)",
+        SPATIAL: "(6,)",
+    }.get(spec.kind, "(DOF,)")
+
+
 def c_signature(prefix: str, real: str, f: GeneratedFunction) -> str:
     """The C prototype of a generated function (without the trailing semicolon)."""
     p = prefix.upper()
@@ -139,6 +156,9 @@ def render(target: Target, unit: CodeUnit) -> dict[str, str]:
         "real": unit.precision,
         "parameters": unit.robot.parameters,
         "c_signature": lambda f: c_signature(unit.prefix, unit.precision, f),
+        "output_shape": lambda spec: output_shape(
+            spec, unit.robot.dof, len(unit.standard), unit.base.count if unit.base else 0
+        ),
         "literal": printer.literal,
         "trig": unit.trig,
         "kernel": UfuncPrinter().kernel,

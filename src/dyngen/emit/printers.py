@@ -187,13 +187,22 @@ class UfuncPrinter:
 
     def kernel(self, program: Program) -> Kernel:
         statements = program.statements
+        # output rows: a program with several output arrays stacks them in store order
+        offsets: dict[str, int] = {}
+        for store in program.stores:
+            if store.array not in offsets:
+                offsets[store.array] = sum(1 for t in program.stores if t.array in offsets)
+
+        def row_of(store: Store) -> int:
+            return offsets[store.array] + store.index
+
         last_use: dict[int, int] = {}
         homes: dict[int, int] = {}  # temp → the output row it is computed in
         for position, s in enumerate(statements):
             for t in _temps(s.term, []):
                 last_use[t] = position
             if isinstance(s, Store) and isinstance(_unwrap(s.term), Temp):
-                homes.setdefault(_unwrap(s.term).index, s.index)
+                homes.setdefault(_unwrap(s.term).index, row_of(s))
         lines: list[str] = []
         constants: list[tuple[int, float]] = []
         names: dict[int, str] = {}
@@ -279,14 +288,15 @@ class UfuncPrinter:
                 else:
                     names[s.temp] = emit(term, allocate, dying)
                 continue
+            target = row_of(s)
             if isinstance(term, Literal):
-                constants.append((s.index, term.value))
-            elif isinstance(term, Temp) and homes[term.index] == s.index:
+                constants.append((target, term.value))
+            elif isinstance(term, Temp) and homes[term.index] == target:
                 pass  # computed in place
             elif isinstance(term, Op):
-                emit(term, lambda s=s: f"o[{s.index}]", dying)
+                emit(term, lambda target=target: f"o[{target}]", dying)
             else:
-                lines.append(f"copyto(o[{s.index}], {leaf(term)})")
+                lines.append(f"copyto(o[{target}], {leaf(term)})")
             if not isinstance(term, Op):  # (emit released them before its output)
                 for temp in dying:
                     release(names[temp])
