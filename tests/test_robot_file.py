@@ -313,3 +313,17 @@ def test_converted_yaml_generates_the_same_code(name, args, tmp_path):
         text_b = (b / f).read_text().replace("from robot.yaml;", "from SOURCE;")
         assert "from SOURCE;" in text_a
         assert text_a == text_b, f
+
+
+def test_frame_form_tip_and_lock_errors_are_located():
+    text = FRAME_YAML.replace("links:\n", "tip: left3\nlock: {rj9: 0.1, lj1: 5.0}\nlinks:\n")
+    messages = bad(text)
+    assert any(m.startswith("t.yaml:3:6: tip: no link named 'left3'") for m in messages), messages
+    assert any(
+        m.startswith("t.yaml:4:8: lock.rj9: no joint named 'rj9'; did you mean") for m in messages
+    ), messages
+    # lj1's limits are [-2.9, 2.9]: 5.0 is outside, a warning (here among errors)
+    assert any(
+        "t.yaml:4:18: warning: lock.lj1: lock value 5.0 of joint 'lj1' is outside its limits" in m
+        for m in messages
+    ), messages
