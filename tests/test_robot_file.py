@@ -327,3 +327,48 @@ def test_frame_form_tip_and_lock_errors_are_located():
         "t.yaml:4:18: warning: lock.lj1: lock value 5.0 of joint 'lj1' is outside its limits" in m
         for m in messages
     ), messages
+
+
+def test_identify_on_a_urdf_writes_the_joint_frame_form(tmp_path):
+    """A log of the Z1's own generated torques: the identified file is in the joint-frame
+    form, loads, keeps every joint frame of the URDF model and predicts the log's torques.
+    (The dynamics themselves are checked elsewhere; this is about the file.)"""
+    import importlib.util
+
+    from conftest import run_generate
+
+    urdf = DATA / "z1.urdf"
+    out = run_generate(urdf, tmp_path / "gen", "-t", "numpy")
+    spec = importlib.util.spec_from_file_location("z1_gen", out / "z1_description_dynamics.py")
+    gen = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(gen)
+    rng = np.random.default_rng(3)
+    n, count = gen.DOF, 600
+    q, qd, qdd = (rng.uniform(-lim, lim, (count, n)) for lim in (np.pi, 2.0, 3.0))
+    tau = np.array([gen.inverse_dynamics(*s) for s in zip(q, qd, qdd, strict=True)])
+    names = [f"{p}{j + 1}" for p in ("q", "qd", "qdd", "tau") for j in range(n)]
+    table = np.column_stack([q, qd, qdd, tau])
+    log = tmp_path / "log.csv"
+    log.write_text(
+        ",".join(names)
+        + "\n"
+        + "\n".join(",".join(repr(float(x)) for x in row) for row in table)
+        + "\n"
+    )
+    identified = tmp_path / "z1_identified.yaml"
+    result = CliRunner().invoke(
+        main, ["identify", str(urdf), str(log), "-o", str(identified), "-q"]
+    )
+    assert result.exit_code == 0, result.output
+    text = identified.read_text()
+    assert text.startswith("# identified by dyngen from log.csv") and "convention: frames" in text
+    nominal = parse_urdf(urdf.read_bytes(), "z1.urdf").robot
+    again = parse_robot(text, "z1_identified.yaml").robot
+    assert [link.frame for link in again.links] == [link.frame for link in nominal.links]
+    assert again.joint_names == nominal.joint_names
+    out2 = run_generate(identified, tmp_path / "gen2", "-t", "numpy")
+    spec = importlib.util.spec_from_file_location("z1_id", out2 / "z1_description_dynamics.py")
+    fitted = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(fitted)
+    predicted = np.array([fitted.inverse_dynamics(*s) for s in zip(q, qd, qdd, strict=True)])
+    np.testing.assert_allclose(predicted, tau, atol=1e-6 * np.max(np.abs(tau)))

@@ -34,7 +34,6 @@ import sys
 from collections.abc import Callable, Iterator, Sequence
 from contextlib import contextmanager
 from dataclasses import dataclass
-from fractions import Fraction
 from pathlib import Path
 
 import numpy as np
@@ -42,7 +41,7 @@ import numpy as np
 from .errors import Diagnostic, InputError
 from .model import JointType, Parameter, Robot, default_value
 from .pipeline import IdentificationModel
-from .quantity import MAX_MAGNITUDE, Quantity, snap_angle
+from .quantity import MAX_MAGNITUDE, Quantity
 
 DEFAULT_CUTOFF = 10.0  # Hz, low-pass cutoff of logs with a time column
 FILTER_ORDER = 4  # Butterworth order; applied forwards and backwards (zero phase)
@@ -822,32 +821,10 @@ def link_values(pi: Sequence[float], dof: int) -> list[LinkValues]:
 ROUND_OFF = 1e-20  # |x| below this is written as 0 (no robot quantity is that small in SI)
 
 
-def _number(x: float) -> str:
-    """``repr`` of a float, which reads back to the same float; round-off residues as 0.
-
-    (The loader also refuses exponents beyond ±30, which such residues can reach.)
-    """
+def _clean(x: float) -> float:
+    """Round-off residues (|x| below ROUND_OFF) as 0, so the file does not carry them."""
     x = float(x)
-    if abs(x) < ROUND_OFF:
-        return "0.0"
-    return repr(x)
-
-
-def _pi_text(multiple: Fraction) -> str:
-    if multiple == 0:
-        return "0"
-    sign = "-" if multiple < 0 else ""
-    num, den = abs(multiple.numerator), multiple.denominator
-    text = "pi" if num == 1 else f"{num}*pi"
-    return f"{sign}{text}" if den == 1 else f"{sign}{text}/{den}"
-
-
-def _angle(x: Quantity | Parameter) -> str:
-    q = Quantity(x.default) if isinstance(x, Parameter) else x
-    q = snap_angle(q)
-    if q.pi_multiple is not None:
-        return _pi_text(q.pi_multiple)
-    return _number(q.value)
+    return 0.0 if abs(x) < ROUND_OFF else x
 
 
 def _motor_threshold(model: IdentificationModel) -> float:
@@ -889,70 +866,79 @@ def identified_robot_yaml(
     """The robot file with its inertial, motor and friction data replaced by π*.
 
     A fresh, deterministic YAML document: a header comment naming ``source_name`` (and
-    ``note``, one comment line per line); name, convention, gravity and the DH rows of
-    ``robot`` (angles that are exact multiples of π as e.g. ``pi/2``, runtime parameters
-    as their values); per link ``mass`` m, ``com`` c = (m c)/m (0 for m ≈ 0), ``inertia``
+    ``note``, one comment line per line), then ``robot`` as :mod:`dyngen.robot_file`
+    writes it: DH rows or, for a URDF or tree, joint frames (angles that are exact
+    multiples of π as e.g. ``pi/2``, runtime parameters as their values); per link
+    ``mass`` m, ``com`` c = (m c)/m (0 for m ≈ 0), ``inertia``
     I_C = I_O − m(‖c‖² 1 − c cᵀ) about the COM, ``motor`` I_m = I_a / k_r² with the
     nominal gear ratio (a link without a motor gets one, gear ratio 1, only when I_a is
-    not round-off) and ``friction`` {viscous: F_v, coulomb: [F_c⁺, F_c⁻]}. Numbers are
-    written with ``repr`` so that they read back to the same floats.
+    not round-off) and ``friction`` {viscous: F_v, coulomb: [F_c⁺, F_c⁻]}; values below
+    ROUND_OFF as 0. Numbers are written with ``repr`` so that they read back to the same
+    floats.
     """
+    import dataclasses
+
+    from .model import Friction, Motor
+    from .robot_file import write_robot_yaml
+
     values = link_values(pi_star, robot.dof)
     threshold = _motor_threshold(model)
     out: list[str] = []
     emit = out.append
 
     robot_name = Path(robot.source).name
-    emit(f"# identified by dyngen from {source_name} (nominal robot: {robot_name})")
-    emit("# masses, centres of mass, inertias, rotor inertias and friction are the standard")
-    emit("# parameters closest to the nominal ones (each change relative to its size) that")
-    emit(f"# reproduce the {model.base.count} identified base parameters exactly (E pi = beta);")
-    emit("# what the log cannot identify keeps its nominal value.")
+    emit(f"identified by dyngen from {source_name} (nominal robot: {robot_name})")
+    emit("masses, centres of mass, inertias, rotor inertias and friction are the standard")
+    emit("parameters closest to the nominal ones (each change relative to its size) that")
+    emit(f"reproduce the {model.base.count} identified base parameters exactly (E pi = beta);")
+    emit("what the log cannot identify keeps its nominal value.")
     if note:
-        for line in note.splitlines():
-            emit(f"# {line}")
+        out += note.splitlines()
     if robot.parameters:
         names = ", ".join(p.name for p in robot.parameters)
-        emit(f"# runtime parameters of the nominal file ({names}) are written as their values.")
-    emit(f"name: {robot.name}")
-    emit(f"convention: {robot.convention.value}")
-    gravity = ", ".join(_number(default_value(g)) for g in robot.gravity)
-    emit(f"gravity: [{gravity}]")
-    emit("")
-    emit("links:")
-    for i, (link, v) in enumerate(zip(robot.links, values, strict=True)):
-        emit(f"  - joint: {link.joint.value}          # {i + 1}")
-        emit(f"    a: {_number(default_value(link.a))}")
-        emit(f"    alpha: {_angle(link.alpha)}")
-        emit(f"    d: {_number(default_value(link.d))}")
-        emit(f"    theta: {_angle(link.theta)}")
-        emit(f"    mass: {_number(v.mass)}")
-        com = ", ".join(_number(c) for c in v.com)
-        emit(f"    com: [{com}]")
+        emit(f"runtime parameters of the nominal file ({names}) are written as their values.")
+    links = []
+    for link, v in zip(robot.links, values, strict=True):
         i_c = v.inertia
-        entries = {
-            "ixx": i_c[0, 0],
-            "iyy": i_c[1, 1],
-            "izz": i_c[2, 2],
-            "ixy": i_c[0, 1],
-            "ixz": i_c[0, 2],
-            "iyz": i_c[1, 2],
-        }
-        inertia = ", ".join(f"{k}: {_number(x)}" for k, x in entries.items())
-        emit(f"    inertia: {{{inertia}}}")
+        inertia = tuple(tuple(_clean(i_c[r, c]) for c in range(3)) for r in range(3))
         rotor_a = 0.0 if abs(v.rotor) <= threshold else v.rotor
         fv, fp, fn = (0.0 if abs(x) <= threshold else x for x in (v.viscous, *v.coulomb))
+        motor = None
         if link.motor is not None:
             ratio = default_value(link.motor.gear_ratio)
             rotor = rotor_a / ratio**2 if ratio != 0 else default_value(link.motor.inertia)
-            emit(f"    motor: {{inertia: {_number(rotor)}, gear_ratio: {_number(ratio)}}}")
+            motor = Motor(_clean(rotor), ratio)
         elif rotor_a != 0.0:
-            emit(f"    motor: {{inertia: {_number(rotor_a)}, gear_ratio: 1.0}}")
+            motor = Motor(_clean(rotor_a), 1.0)
+        friction = None
         if link.friction is not None or any(x != 0.0 for x in (fv, fp, fn)):
-            emit(
-                f"    friction: {{viscous: {_number(fv)}, coulomb: [{_number(fp)}, {_number(fn)}]}}"
+            friction = Friction(_clean(fv), _clean(fp), _clean(fn))
+        links.append(
+            dataclasses.replace(
+                link,
+                a=default_value(link.a),
+                d=default_value(link.d),
+                alpha=_as_angle(link.alpha),
+                theta=_as_angle(link.theta),
+                mass=_clean(v.mass),
+                com=tuple(_clean(c) for c in v.com),
+                inertia=inertia,
+                motor=motor,
+                friction=friction,
             )
-    return "\n".join(out) + "\n"
+        )
+    identified = dataclasses.replace(
+        robot,
+        links=tuple(links),
+        parameters=(),
+        gravity=tuple(default_value(g) for g in robot.gravity),
+    )
+    return write_robot_yaml(identified, "\n".join(out))
+
+
+def _as_angle(x) -> Quantity:
+    """A DH angle with runtime parameters replaced by their default values."""
+    return Quantity(x.default) if isinstance(x, Parameter) else x
 
 
 def physical_warnings(
