@@ -372,3 +372,22 @@ def test_identify_on_a_urdf_writes_the_joint_frame_form(tmp_path):
     spec.loader.exec_module(fitted)
     predicted = np.array([fitted.inverse_dynamics(*s) for s in zip(q, qd, qdd, strict=True)])
     np.testing.assert_allclose(predicted, tau, atol=1e-6 * np.max(np.abs(tau)))
+
+
+def test_runtime_parameters_with_merged_mass_are_refused_clearly():
+    text = FRAME_YAML.replace(
+        "name: two_arms\n", "name: two_arms\nparameters: {m2: 1.0}\n"
+    ).replace(
+        "    origin: {xyz: [0.1, 0, 0]}\n    mass: 1.0",
+        "    origin: {xyz: [0.1, 0, 0]}\n    mass: m2",
+    )
+    messages = bad(text)
+    assert any(
+        "links[1]: link 'left2' has runtime parameters in its inertial data, and mass is merged into it"
+        in m
+        and "'flange'" in m
+        for m in messages
+    ), messages
+    # without the flange's mass the parameter is fine
+    robot = parse_robot(text.replace("    mass: 0.5\n    com: [0, 0, 0.02]\n", ""), "t.yaml").robot
+    assert robot.links[1].mass.name == "m2"

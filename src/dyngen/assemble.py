@@ -624,6 +624,18 @@ def assemble(
     if len(diag.errors) > errors_before:
         return None
 
+    for i, entry in enumerate(new_links):
+        symbolic = [p for p in pieces[i] if _has_parameter(p)]
+        if symbolic and len(pieces[i]) > 1:
+            others = ", ".join(f"'{p.source}'" for p in pieces[i] if p not in symbolic)
+            error(
+                link_by_name[entry["name"]].where,
+                f"link '{entry['name']}' has runtime parameters in its inertial data, and mass is "
+                f"merged into it across fixed or held joints (from {others}); give its values as "
+                "numbers, or put the parameters on a link that nothing is merged into",
+            )
+    if len(diag.errors) > errors_before:
+        return None
     built: list[Link] = []
     for i, entry in enumerate(new_links):
         mass, com, inertia = _combine(pieces[i])
@@ -653,6 +665,11 @@ def assemble(
         base_name=root,
         notes=tuple(notes),
     )
+
+
+def _has_parameter(piece: _Piece) -> bool:
+    values = [piece.mass, *piece.com, *(v for row in piece.inertia for v in row)]
+    return any(isinstance(v, Parameter) for v in values)
 
 
 def _unit(axis: Vec) -> Vec:
