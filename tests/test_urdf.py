@@ -18,6 +18,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 from click.testing import CliRunner
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 
 from dyngen.assemble import Options
 from dyngen.cli import main
@@ -561,3 +563,26 @@ def test_huge_limits_mean_none():
     )
     limits = parse(text).robot.links[0].limits
     assert (limits.lower, limits.upper, limits.velocity) == (None, None, 3.0)
+
+
+@settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(data=st.data())
+def test_mutated_urdf_never_crashes(data):
+    """Deleting lines or changing one attribute value of a real URDF gives a model or located
+    diagnostics, never another exception."""
+    lines = (DATA / "panda.urdf").read_text().split("\n")
+    kind = data.draw(st.sampled_from(["delete", "value"]))
+    if kind == "delete":
+        start = data.draw(st.integers(0, len(lines) - 1))
+        del lines[start : start + data.draw(st.integers(1, 3))]
+    else:
+        candidates = [i for i, ln in enumerate(lines) if '="' in ln]
+        i = data.draw(st.sampled_from(candidates))
+        value = data.draw(
+            st.sampled_from(["", "nan", "1 2", "-1", "0 0 0", "x", "1e400", "fixed", "panda_link3"])
+        )
+        lines[i] = re.sub(r'="[^"]*"', f'="{value}"', lines[i], count=1)
+    try:
+        parse_urdf("\n".join(lines).encode(), "m.urdf")
+    except InputError as exc:
+        assert exc.diagnostics and all(d.line >= 1 and d.column >= 1 for d in exc.diagnostics)
