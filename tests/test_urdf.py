@@ -586,3 +586,23 @@ def test_mutated_urdf_never_crashes(data):
         parse_urdf("\n".join(lines).encode(), "m.urdf")
     except InputError as exc:
         assert exc.diagnostics and all(d.line >= 1 and d.column >= 1 for d in exc.diagnostics)
+
+
+def test_show_geometry_of_a_tree_with_mimic_joints():
+    """show draws every branch from its parent's origin (NaN rows lift the pen), and the
+    mimic fingers' axes use q = multiplier·q_master + offset."""
+    from dyngen.show import chain_geometry, draw  # draw imports matplotlib only when called
+
+    robot = load("baxter.urdf")
+    q = np.linspace(-0.5, 0.5, robot.dof)
+    g = chain_geometry(robot, q)
+    assert g.dof == 17 and len(g.frames) == 19
+    assert np.isnan(g.chain).any()
+    origins = g.chain[list(g.frame_vertex)]
+    np.testing.assert_allclose(origins[1:], g.frames[:, :3, 3], atol=1e-15)
+    for i, (k, m, o) in enumerate(robot.coordinates):
+        assert g.link_q[i] == m * q[k] + o
+    pytest.importorskip(
+        "matplotlib", reason="the picture needs matplotlib (pip install 'dyngen[show]')"
+    )
+    draw(g)  # the picture itself can be drawn

@@ -71,8 +71,10 @@ class Geometry:
     coms: np.ndarray  # (n, 3)
     masses: np.ndarray  # (n,)
     gravity: np.ndarray  # (3,), m/s²
-    chain: np.ndarray  # (k, 3)
+    chain: np.ndarray  # (k, 3); NaN rows separate the branches of a tree
     frame_vertex: tuple[int, ...]  # n + 1 indices into chain
+    link_joints: tuple[JointType, ...] = ()  # per link (joints: per degree of freedom)
+    link_q: np.ndarray | None = None  # per link: q, or multiplier·q + offset of a mimic
 
     @property
     def dof(self) -> int:
@@ -99,11 +101,11 @@ def _check_q(robot: Robot, q: Sequence[float] | np.ndarray) -> np.ndarray:
 def chain_geometry(robot: Robot, q: Sequence[float] | np.ndarray) -> Geometry:
     """Evaluate dyngen's symbolic link frames, joint axes and centres of mass at ``q``."""
     q = _check_q(robot, q)
-    n = robot.dof
+    n = len(robot.links)  # = robot.dof unless joints mimic others
     graph = ExprGraph()
     sym = Symbols.create(graph, robot)
     links = link_frames(robot, sym)
-    joints = joint_frames(graph, joint_chain(robot, sym), sym.q)
+    joints = joint_frames(graph, joint_chain(robot, sym), sym.link_q)
     coms = [
         vadd(matvec(rot, sym.vector(link.com)), pos)
         for (rot, pos), link in zip(links, robot.links, strict=True)
@@ -124,23 +126,28 @@ def chain_geometry(robot: Robot, q: Sequence[float] | np.ndarray) -> Geometry:
     frames, joint = homogeneous[:n], homogeneous[n:]
 
     base = np.eye(4)
-    previous = np.vstack([base[None], frames[:-1]])  # T_0,i−1 for every i
+    parents = robot.parents
+    previous = np.array([base if p < 0 else frames[p] for p in parents])  # T_0,λ(i)
     chain = [base[:3, 3]]
     frame_vertex = [0]
     for i, link in enumerate(robot.links):
+        if parents[i] != i - 1:  # a new branch of a tree: lift the pen, start at the parent
+            chain += [np.full(3, np.nan), chain[frame_vertex[parents[i] + 1]]]
         if robot.convention is Convention.STANDARD:  # knee = o_i − a_i x_i
             knee = frames[i, :3, 3] - default_value(link.a) * frames[i, :3, 0]
-        else:  # knee = o_{i−1} + a_{i−1} x_{i−1}
+        elif robot.convention is Convention.MODIFIED:  # knee = o_{i−1} + a_{i−1} x_{i−1}
             knee = previous[i, :3, 3] + default_value(link.a) * previous[i, :3, 0]
+        else:  # joint frames: straight from the parent's origin
+            knee = previous[i, :3, 3]
         for point in (knee, frames[i, :3, 3]):
-            if np.linalg.norm(point - chain[-1]) > _SAME_POINT:
+            if not np.linalg.norm(point - chain[-1]) <= _SAME_POINT:  # NaN: a new branch
                 chain.append(point)
         frame_vertex.append(len(chain) - 1)
 
     return Geometry(
         name=robot.name,
         convention=robot.convention,
-        joints=tuple(link.joint for link in robot.links),
+        joints=robot.joints,
         q=_frozen(q),
         base=_frozen(base),
         frames=_frozen(frames),
@@ -151,6 +158,8 @@ def chain_geometry(robot: Robot, q: Sequence[float] | np.ndarray) -> Geometry:
         gravity=_frozen([default_value(g) for g in robot.gravity]),
         chain=_frozen(np.array(chain)),
         frame_vertex=tuple(frame_vertex),
+        link_joints=tuple(link.joint for link in robot.links),
+        link_q=_frozen(np.array([m * q[k] + o for k, m, o in robot.coordinates])),
     )
 
 
@@ -208,7 +217,7 @@ def _axis_segment(g: Geometry, i: int, half: float) -> np.ndarray:
     """Ends of the dashed line of joint i's axis: ``half`` either side of the joint origin,
     and for a prismatic joint of its whole stroke from q_i = 0 to the present q_i."""
     o, z = g.axis_origins[i], g.axis_directions[i]
-    stroke = 0.0 if g.joints[i] is JointType.REVOLUTE else -float(g.q[i])
+    stroke = 0.0 if g.link_joints[i] is JointType.REVOLUTE else -float(g.link_q[i])
     return np.array([o + (min(0.0, stroke) - half) * z, o + (max(0.0, stroke) + half) * z])
 
 
@@ -226,9 +235,9 @@ def draw(geometry: Geometry, title: str | None = None):
         raise ImportError(MATPLOTLIB_MISSING) from exc
 
     g = geometry
-    n = g.dof
+    n = len(g.frames)  # links; more than g.dof when joints mimic others
     points = np.vstack([g.chain, g.coms, g.axis_origins])
-    low, high = points.min(axis=0), points.max(axis=0)
+    low, high = np.nanmin(points, axis=0), np.nanmax(points, axis=0)
     size = max(float(np.max(high - low)), 0.2)  # the scale of every marker
     arrow = 0.09 * size
     axis_half = 0.2 * size
@@ -292,7 +301,7 @@ def draw(geometry: Geometry, title: str | None = None):
         (line,) = ax.plot(*ends.T, linestyle=(0, (5, 3)), color="tab:purple", linewidth=1.2)
         line.set_gid(f"axis-{i + 1}")
         z = g.axis_directions[i]
-        if g.joints[i] is JointType.REVOLUTE:
+        if g.link_joints[i] is JointType.REVOLUTE:
             label, where = f"J{i + 1}", ends[1] + 0.03 * size * z
         else:
             label, where = f"J{i + 1} (P)", ends[0] - 0.03 * size * z
@@ -348,7 +357,7 @@ def draw(geometry: Geometry, title: str | None = None):
         drawn.append(_axis_segment(g, i, axis_half))
         drawn.append(g.frames[i, :3, 3] + arrow * g.frames[i, :3, :3].T)
     drawn_points = np.vstack(drawn)
-    low, high = drawn_points.min(axis=0), drawn_points.max(axis=0)
+    low, high = np.nanmin(drawn_points, axis=0), np.nanmax(drawn_points, axis=0)
     centre, half = (low + high) / 2, 0.55 * float(np.max(high - low))
 
     # gravity: an arrow in a top corner of the box
