@@ -596,12 +596,12 @@ def test_show_geometry_of_a_tree_with_mimic_joints():
     robot = load("baxter.urdf")
     q = np.linspace(-0.5, 0.5, robot.dof)
     g = chain_geometry(robot, q)
-    assert g.dof == 17 and len(g.frames) == 19
+    assert g.coordinates == 17 and len(g.frames) == 19
     assert np.isnan(g.chain).any()
     origins = g.chain[list(g.frame_vertex)]
     np.testing.assert_allclose(origins[1:], g.frames[:, :3, 3], atol=1e-15)
     for i, (k, m, o) in enumerate(robot.coordinates):
-        assert g.link_q[i] == m * q[k] + o
+        assert g.q[i] == pytest.approx(m * q[k] + o, abs=1e-15)
     pytest.importorskip(
         "matplotlib", reason="the picture needs matplotlib (pip install 'dyngen[show]')"
     )

@@ -71,13 +71,13 @@ class Geometry:
     coms: np.ndarray  # (n, 3)
     masses: np.ndarray  # (n,)
     gravity: np.ndarray  # (3,), m/s²
-    chain: np.ndarray  # (k, 3); NaN rows separate the branches of a tree
+    chain: np.ndarray  # (k, 3); a row of NaN separates the branches of a tree
     frame_vertex: tuple[int, ...]  # n + 1 indices into chain
-    link_joints: tuple[JointType, ...] = ()  # per link (joints: per degree of freedom)
-    link_q: np.ndarray | None = None  # per link: q, or multiplier·q + offset of a mimic
+    coordinates: int = 0  # degrees of freedom (n counts links, mimic joints included)
 
     @property
     def dof(self) -> int:
+        """Number of links drawn (the degrees of freedom, plus any mimic joints)."""
         return len(self.joints)
 
     @property
@@ -99,9 +99,13 @@ def _check_q(robot: Robot, q: Sequence[float] | np.ndarray) -> np.ndarray:
 
 
 def chain_geometry(robot: Robot, q: Sequence[float] | np.ndarray) -> Geometry:
-    """Evaluate dyngen's symbolic link frames, joint axes and centres of mass at ``q``."""
+    """Evaluate dyngen's symbolic link frames, joint axes and centres of mass at ``q``.
+
+    ``q`` has one entry per degree of freedom; the arrays have one per link (a mimic joint's
+    link at its mimicked position). A tree is drawn as one polyline per branch.
+    """
     q = _check_q(robot, q)
-    n = len(robot.links)  # = robot.dof unless joints mimic others
+    n = len(robot.links)
     graph = ExprGraph()
     sym = Symbols.create(graph, robot)
     links = link_frames(robot, sym)
@@ -116,6 +120,7 @@ def chain_geometry(robot: Robot, q: Sequence[float] | np.ndarray) -> Geometry:
 
     exprs = [x for rot, pos in links + joints for x in flat(rot, pos)]
     exprs += [x for c in coms for x in c]
+    exprs += list(sym.link_q)
     values = {f"q{i}": float(v) for i, v in enumerate(q)}
     values.update({f"param{p.index}": p.default for p in robot.parameters})
     out = np.array(evaluate([graph.lift(x) for x in exprs], values)).reshape(-1)
@@ -127,39 +132,39 @@ def chain_geometry(robot: Robot, q: Sequence[float] | np.ndarray) -> Geometry:
 
     base = np.eye(4)
     parents = robot.parents
-    previous = np.array([base if p < 0 else frames[p] for p in parents])  # T_0,λ(i)
     chain = [base[:3, 3]]
     frame_vertex = [0]
     for i, link in enumerate(robot.links):
-        if parents[i] != i - 1:  # a new branch of a tree: lift the pen, start at the parent
-            chain += [np.full(3, np.nan), chain[frame_vertex[parents[i] + 1]]]
+        parent = base if parents[i] < 0 else frames[parents[i]]
+        start = chain[frame_vertex[parents[i] + 1]]
+        if np.linalg.norm(start - chain[-1]) > _SAME_POINT:  # a new branch: break the line
+            chain += [np.full(3, np.nan), start]
         if robot.convention is Convention.STANDARD:  # knee = o_i − a_i x_i
-            knee = frames[i, :3, 3] - default_value(link.a) * frames[i, :3, 0]
+            points = [frames[i, :3, 3] - default_value(link.a) * frames[i, :3, 0]]
         elif robot.convention is Convention.MODIFIED:  # knee = o_{i−1} + a_{i−1} x_{i−1}
-            knee = previous[i, :3, 3] + default_value(link.a) * previous[i, :3, 0]
+            points = [parent[:3, 3] + default_value(link.a) * parent[:3, 0]]
         else:  # joint frames: straight from the parent's origin
-            knee = previous[i, :3, 3]
-        for point in (knee, frames[i, :3, 3]):
-            if not np.linalg.norm(point - chain[-1]) <= _SAME_POINT:  # NaN: a new branch
+            points = []
+        for point in (*points, frames[i, :3, 3]):
+            if np.linalg.norm(point - chain[-1]) > _SAME_POINT:
                 chain.append(point)
         frame_vertex.append(len(chain) - 1)
 
     return Geometry(
         name=robot.name,
         convention=robot.convention,
-        joints=robot.joints,
-        q=_frozen(q),
+        joints=tuple(link.joint for link in robot.links),
+        q=_frozen(out[27 * n :]),
         base=_frozen(base),
         frames=_frozen(frames),
         axis_origins=_frozen(joint[:, :3, 3]),
         axis_directions=_frozen(joint[:, :3, 2]),
-        coms=_frozen(out[24 * n :].reshape(n, 3)),
+        coms=_frozen(out[24 * n : 27 * n].reshape(n, 3)),
         masses=_frozen([default_value(link.mass) for link in robot.links]),
         gravity=_frozen([default_value(g) for g in robot.gravity]),
         chain=_frozen(np.array(chain)),
         frame_vertex=tuple(frame_vertex),
-        link_joints=tuple(link.joint for link in robot.links),
-        link_q=_frozen(np.array([m * q[k] + o for k, m, o in robot.coordinates])),
+        coordinates=robot.dof,
     )
 
 
@@ -207,9 +212,14 @@ def _format_q(geometry: Geometry) -> str:
 
 def default_title(geometry: Geometry) -> str:
     joints = "".join("R" if j is JointType.REVOLUTE else "P" for j in geometry.joints)
-    form = f"{geometry.convention.value} DH" if geometry.convention.is_dh else "joint frames"
+    form = (
+        "joint frames"
+        if geometry.convention is Convention.FRAMES
+        else f"{geometry.convention.value} DH"
+    )
     return (
-        f"{geometry.name}: {geometry.dof} DOF ({joints}), {form}\n{_format_q(geometry)}   (rad, m)"
+        f"{geometry.name}: {geometry.coordinates or geometry.dof} DOF ({joints}), {form}\n"
+        f"{_format_q(geometry)}   (rad, m)"
     )
 
 
@@ -217,7 +227,7 @@ def _axis_segment(g: Geometry, i: int, half: float) -> np.ndarray:
     """Ends of the dashed line of joint i's axis: ``half`` either side of the joint origin,
     and for a prismatic joint of its whole stroke from q_i = 0 to the present q_i."""
     o, z = g.axis_origins[i], g.axis_directions[i]
-    stroke = 0.0 if g.link_joints[i] is JointType.REVOLUTE else -float(g.link_q[i])
+    stroke = 0.0 if g.joints[i] is JointType.REVOLUTE else -float(g.q[i])
     return np.array([o + (min(0.0, stroke) - half) * z, o + (max(0.0, stroke) + half) * z])
 
 
@@ -235,7 +245,7 @@ def draw(geometry: Geometry, title: str | None = None):
         raise ImportError(MATPLOTLIB_MISSING) from exc
 
     g = geometry
-    n = len(g.frames)  # links; more than g.dof when joints mimic others
+    n = g.dof
     points = np.vstack([g.chain, g.coms, g.axis_origins])
     low, high = np.nanmin(points, axis=0), np.nanmax(points, axis=0)
     size = max(float(np.max(high - low)), 0.2)  # the scale of every marker
@@ -301,7 +311,7 @@ def draw(geometry: Geometry, title: str | None = None):
         (line,) = ax.plot(*ends.T, linestyle=(0, (5, 3)), color="tab:purple", linewidth=1.2)
         line.set_gid(f"axis-{i + 1}")
         z = g.axis_directions[i]
-        if g.link_joints[i] is JointType.REVOLUTE:
+        if g.joints[i] is JointType.REVOLUTE:
             label, where = f"J{i + 1}", ends[1] + 0.03 * size * z
         else:
             label, where = f"J{i + 1} (P)", ends[0] - 0.03 * size * z
