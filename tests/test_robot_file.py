@@ -391,3 +391,12 @@ def test_runtime_parameters_with_merged_mass_are_refused_clearly():
     # without the flange's mass the parameter is fine
     robot = parse_robot(text.replace("    mass: 0.5\n    com: [0, 0, 0.02]\n", ""), "t.yaml").robot
     assert robot.links[1].mass.name == "m2"
+
+
+def test_check_on_a_urdf_with_tip(tmp_path):
+    """``dyngen check`` hands the reference the model as robot_file writes it (URDF, --tip)."""
+    result = CliRunner().invoke(
+        main, ["check", str(DATA / "panda.urdf"), "--tip", "panda_link4", "--states", "3"]
+    )
+    assert result.exit_code == 0, result.output
+    assert "PASS: 3 random states" in result.output
