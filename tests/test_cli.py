@@ -169,5 +169,5 @@ def test_check_skips_forward_dynamics_of_a_singular_robot(tmp_path):
     assert (
         result.exit_code == 0
         and "PASS" in result.output
-        and "forward_dynamics" not in result.output
+        and not any(line.startswith("forward_dynamics") for line in result.output.splitlines())
     )

@@ -14,6 +14,10 @@ import subprocess
 import tempfile
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    import numpy as np
 
 STRICT_C_FLAGS = ("-std=c99", "-Wall", "-Wextra", "-Wpedantic", "-Werror")
 # the Cortex-M4F firmware build the tests and bench/firmware.py hold the code to (issue 7)
@@ -52,6 +56,9 @@ TOLERANCES = {
     "forward_dynamics": 1e-6,
     "kinetic_energy": 1e-10,
     "potential_energy": 1e-10,
+    # Y pi and Yb beta against the reference's tau: as tau, from 4th-order differences
+    "regressor": 1e-7,
+    "base_regressor": 1e-7,
 }
 
 
@@ -152,6 +159,12 @@ class CDynamics:
     def kinetic_energy(self, q, qd):
         return self._call("kinetic_energy", [q, qd], None)
 
+    def regressor(self, q, qd, qdd, columns: int):
+        return self._call("regressor", [q, qd, qdd], self.dof * columns).reshape(self.dof, -1)
+
+    def base_regressor(self, q, qd, qdd, columns: int):
+        return self._call("base_regressor", [q, qd, qdd], self.dof * columns).reshape(self.dof, -1)
+
     def potential_energy(self, q):
         return self._call("potential_energy", [q], None)
 
@@ -176,11 +189,62 @@ class CheckResult:
         )
         return "\n".join(lines)
 
+    def as_json(self) -> dict:
+        """The same verdicts for scripts: per function its worst error, tolerance and verdict."""
+        return {
+            "passed": self.passed,
+            "states": self.states,
+            "compiler": self.compiler,
+            "functions": {
+                name: {
+                    "worst_error": err if err != float("inf") else None,
+                    "tolerance": TOLERANCES[name],
+                    "passed": err <= TOLERANCES[name],
+                }
+                for name, err in self.errors.items()
+            },
+        }
+
+
+def standard_parameters_of(reference) -> np.ndarray:
+    """π of a :class:`~dyngen.reference.ReferenceRobot`, from its links alone (not dyngen's).
+
+    Per link in link frame i about its origin: m, m c, and I_O = I_C + m (‖c‖² 1 − c cᵀ) as
+    I_xx, I_xy, I_xz, I_yy, I_yz, I_zz; then per joint k_r² I_m, F_v, F_c⁺, F_c⁻.
+    """
+    import numpy as np
+
+    values: list[float] = []
+    for link in reference.links:
+        m, c = float(link.mass), np.asarray(link.com, dtype=float)
+        i_o = np.asarray(link.inertia, dtype=float) + m * (
+            float(c @ c) * np.eye(3) - np.outer(c, c)
+        )
+        values += [m, *(m * c)]
+        values += [i_o[0, 0], i_o[0, 1], i_o[0, 2], i_o[1, 1], i_o[1, 2], i_o[2, 2]]
+    for link in reference.links:
+        values += [
+            link.gear_ratio**2 * link.motor_inertia,
+            link.viscous,
+            link.coulomb_pos,
+            link.coulomb_neg,
+        ]
+    return np.array(values)
+
 
 def check_robot(
-    robot_path: Path, robot, sources: dict[str, str], states: int = 20, seed: int = 0
+    robot_path: Path,
+    robot,
+    sources: dict[str, str],
+    states: int = 20,
+    seed: int = 0,
+    base_values: tuple[float, ...] | None = None,
 ) -> CheckResult:
-    """Compile ``sources`` (the C target) and compare every function with the reference."""
+    """Compile ``sources`` (the C target) and compare every function with the reference.
+
+    The regressor is held to τ through Y π = τ, with π computed here from the reference's
+    links; the base regressor through Y_b β = τ with the generated β (``base_values``).
+    """
     import numpy as np
 
     from .reference import ReferenceRobot
@@ -196,10 +260,11 @@ def check_robot(
         code = CDynamics(lib, source.name[: -len("_dynamics.c")], robot.dof, params=params)
         reference = ReferenceRobot.from_file(robot_path)
         rng = np.random.default_rng(seed)
-        has_forward_dynamics = hasattr(code.lib, f"{code.prefix}_forward_dynamics")
-        errors = {
-            name: 0.0 for name in TOLERANCES if name != "forward_dynamics" or has_forward_dynamics
-        }
+        present = {name for name in TOLERANCES if hasattr(code.lib, f"{code.prefix}_{name}")}
+        if base_values is None:
+            present.discard("base_regressor")
+        errors = {name: 0.0 for name in TOLERANCES if name in present}
+        pi = standard_parameters_of(reference)
 
         def record(name, actual, expected):
             expected = np.asarray(expected, dtype=float)
@@ -221,8 +286,13 @@ def check_robot(
             record(
                 "bias_torques", code.bias_torques(q, qd), reference.inverse_dynamics(q, qd, 0 * qdd)
             )
-            if has_forward_dynamics:  # left out when B is structurally singular
+            if "forward_dynamics" in present:  # left out when B is structurally singular
                 record("forward_dynamics", code.forward_dynamics(q, qd, tau), qdd)
+            if "regressor" in present:
+                record("regressor", code.regressor(q, qd, qdd, len(pi)) @ pi, tau)
+            if "base_regressor" in present and base_values is not None:
+                beta = np.asarray(base_values, dtype=float)
+                record("base_regressor", code.base_regressor(q, qd, qdd, len(beta)) @ beta, tau)
             record("kinetic_energy", code.kinetic_energy(q, qd), reference.kinetic_energy(q, qd))
             record("potential_energy", code.potential_energy(q), reference.potential_energy(q))
         return CheckResult(errors, compiler, states)

@@ -17,7 +17,7 @@ from . import __version__, pipeline
 from .emit import CODE_TARGETS, Target
 from .errors import Diagnostic, InputError
 from .load import load_robot
-from .pipeline import AUTO, GenerateConfig, generate_sources
+from .pipeline import AUTO, GenerateConfig
 
 EXIT_INVALID = 1
 EXIT_INTERNAL = 3
@@ -246,26 +246,39 @@ def info(robot_file: Path, base: bool, timings: bool, as_json: bool, strict: boo
     default=20,
     show_default=True,
     type=click.IntRange(min=1),
-    help="Random states to compare at.",
+    help="How many random states (q, qd, qdd) to compare at.",
 )
-@click.option("--seed", default=0, show_default=True, help="Seed of the random states.")
-def check(robot_file: Path, states: int, seed: int) -> None:
+@click.option(
+    "--seed",
+    default=0,
+    show_default=True,
+    help="Seed of the random states (the same seed gives the same states).",
+)
+@click.option("--json", "as_json", is_flag=True, help="Print the verdicts as JSON, for scripts.")
+def check(robot_file: Path, states: int, seed: int, as_json: bool) -> None:
     """Compile the generated C here and compare it with the independent numeric Lagrangian.
 
-    Prints the worst error of every function and PASS or FAIL; exit status 0 or 1.
+    Prints the worst error of every function (the regressors through Y pi = tau and
+    Yb beta = tau) and PASS or FAIL; exit status 0 or 1.
     """
 
     def action() -> None:
+        import json
+
         from .check import CompileError, check_robot
+        from .emit import render
 
         robot = _load(robot_file, False).robot
-        sources = generate_sources(robot, GenerateConfig(targets=(Target.C,)))
+        unit = pipeline.code_unit(robot, GenerateConfig(targets=(Target.C,)))
+        _report(list(unit.warnings))
+        sources = render(Target.C, unit)
+        base = unit.base.values if unit.base is not None else None
         try:
-            result = check_robot(robot_file, robot, sources, states, seed)
+            result = check_robot(robot_file, robot, sources, states, seed, base_values=base)
         except CompileError as exc:
             click.echo(f"dyngen check: the generated code does not compile here:\n{exc}", err=True)
             sys.exit(EXIT_INVALID)
-        click.echo(result.format())
+        click.echo(json.dumps(result.as_json(), indent=2) if as_json else result.format())
         if not result.passed:
             sys.exit(EXIT_INVALID)
 

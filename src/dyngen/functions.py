@@ -171,16 +171,22 @@ def generate_functions(
     base: BaseParameters | None = None,
     fallback: Dynamics | None = None,
     progress: Callable[[str], object] | None = None,
+    omit: frozenset[str] = frozenset(),
 ) -> list[GeneratedFunction]:
     """For each function, the program with the fewest operations among the derivations given.
 
     Every route computes the same quantities (the tests hold them to each other and to a
     numeric reference), so the choice affects only speed; ties go to the first route. A
     function none provides comes from ``fallback`` (the regressor, which only the recursive
-    route writes), or is left out (the base regressor without base parameters).
+    route writes), or is left out (the base regressor without base parameters). Functions
+    named in ``omit`` are left out whatever the routes provide: forward dynamics when the
+    model's B is structurally singular, decided once for all routes (see
+    :func:`dyngen.pipeline.structurally_singular_joint`).
     """
     result = []
     for spec in FUNCTIONS:
+        if spec.name in omit:
+            continue
         if progress is not None:
             progress(spec.name)
         candidates = []

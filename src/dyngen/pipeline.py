@@ -63,13 +63,26 @@ def code_unit(robot: Robot, config: GenerateConfig, stages: Stages = NO_STAGES) 
     with stages.stage("base parameters"):
         pi, base = identification_model(robot, recursive)
     with stages.stage("check the mass matrix"):
-        warnings = mass_matrix_warnings(robot, recursive)
+        pivots = singular_pivots(robot, recursive)
+        warnings = mass_matrix_warnings(robot, recursive, pivots)
+        singular = structurally_singular_joint(robot, recursive, pivots)
+    omitted = (
+        {}
+        if singular is None
+        else {
+            "forward_dynamics": f"B(q) is structurally singular: joint {singular + 1} moves no "
+            "inertia at any configuration (check the masses and inertias from link "
+            f"{singular + 1} on)"
+        }
+    )
     with stages.stage("optimise (schedule programs)"):
         progress = (
             None if stages.report is None else (lambda name: stages.report(f"optimise: {name}"))
         )
         functions = tuple(
-            generate_functions(derivations, base, fallback=recursive, progress=progress)
+            generate_functions(
+                derivations, base, fallback=recursive, progress=progress, omit=frozenset(omitted)
+            )
         )
     if Target.C in config.targets:
         with stages.stage("optimise (C statement order)"):
@@ -87,6 +100,7 @@ def code_unit(robot: Robot, config: GenerateConfig, stages: Stages = NO_STAGES) 
         base=base,
         warnings=tuple(warnings),
         trig=config.trig,
+        omitted=tuple(sorted(omitted.items())),
     )
 
 
@@ -114,17 +128,26 @@ SINGULARITY_SAMPLES = 5
 SINGULARITY_TOLERANCE = 1e-12  # pivot of B relative to its largest diagonal element
 
 
-def mass_matrix_warnings(robot: Robot, dynamics: Dynamics) -> list[Diagnostic]:
-    """A warning when B(q) is singular at one of a few seeded random configurations.
+@dataclass(frozen=True)
+class SingularPivot:
+    """Joint ``joint`` (0-based) has pivot D_j ≤ 1e-12 max B_ii of B = L D Lᵀ at ``q``."""
 
-    B = L D Lᵀ numerically; a pivot D_j ≤ 1e-12 max B_ii means joint j moves (almost)
-    nothing with inertia there, so forward dynamics is undefined.
+    joint: int
+    q: tuple[float, ...]
+
+
+def singular_pivots(robot: Robot, dynamics: Dynamics) -> list[SingularPivot | None]:
+    """Per seeded random configuration, the first (near-)zero pivot of B(q), or None.
+
+    B = L D Lᵀ numerically: D_j = B_jj − Σ_{k<j} L_jk² D_k; a pivot D_j ≤ 1e-12 max B_ii
+    means joint j moves (almost) nothing with inertia there, so forward dynamics is undefined.
     """
     import random
 
     rng = random.Random(0)
     flat = [e for row in dynamics.mass_matrix for e in row]
     n = robot.dof
+    result: list[SingularPivot | None] = []
     for _ in range(SINGULARITY_SAMPLES):
         values = {s.value: rng.uniform(-3.0, 3.0) for s in dynamics.symbols.q}
         values.update(
@@ -133,29 +156,73 @@ def mass_matrix_warnings(robot: Robot, dynamics: Dynamics) -> list[Diagnostic]:
                 for s, p in zip(dynamics.symbols.params, robot.parameters, strict=True)
             }
         )
+        q = tuple(values[s.value] for s in dynamics.symbols.q)
         v = evaluate(flat, values)
         b = [v[i * n : (i + 1) * n] for i in range(n)]
         scale = max(max(abs(b[i][i]) for i in range(n)), 1e-300)
         low = [[0.0] * n for _ in range(n)]
         d = [0.0] * n
+        found = None
         for j in range(n):
             d[j] = b[j][j] - sum(low[j][k] ** 2 * d[k] for k in range(j))
             if d[j] <= SINGULARITY_TOLERANCE * scale:
-                link = robot.links[j]
-                q = ", ".join(f"{values[s.value]:.3g}" for s in dynamics.symbols.q)
-                return [
-                    Diagnostic(
-                        robot.source,
-                        *link.location,
-                        f"links[{j}]",
-                        f"the mass matrix B(q) is singular at q = [{q}]: joint {j + 1} moves too little inertia "
-                        "(forward dynamics is undefined there; check the masses and inertias from this link on)",
-                        "warning",
-                    )
-                ]
+                found = SingularPivot(j, q)
+                break
             for i in range(j + 1, n):
                 low[i][j] = (b[i][j] - sum(low[i][k] * low[j][k] * d[k] for k in range(j))) / d[j]
-    return []
+        result.append(found)
+    return result
+
+
+def structurally_singular_joint(
+    robot: Robot, dynamics: Dynamics, pivots: list[SingularPivot | None] | None = None
+) -> int | None:
+    """The joint (0-based) at which B(q) is singular at every configuration, or None.
+
+    Decided once, from the model, for every route and target: B is structurally singular
+    when the recursive route's L D Lᵀ meets a pivot that folds to exactly 0 (its B has exact
+    structural zeros), or when B is numerically singular at every one of the seeded random
+    configurations (a rank drop at random q happens with probability 0 unless it holds for
+    all q; this also catches a route whose B_jj is identically zero without folding to 0,
+    such as the Lagrangian's 0.35 (t² + …) − 0.35 (…) of a point mass on its joint's axis).
+    Then no route may write forward dynamics.
+    """
+    pivots = singular_pivots(robot, dynamics) if pivots is None else pivots
+    if pivots and all(p is not None for p in pivots):
+        return min(p.joint for p in pivots if p is not None)
+    if dynamics.forward_dynamics is None:
+        first = next((p for p in pivots if p is not None), None)
+        return first.joint if first is not None else robot.dof - 1
+    return None
+
+
+def mass_matrix_warnings(
+    robot: Robot, dynamics: Dynamics, pivots: list[SingularPivot | None] | None = None
+) -> list[Diagnostic]:
+    """A warning when B(q) is singular at one of a few seeded random configurations."""
+    pivots = singular_pivots(robot, dynamics) if pivots is None else pivots
+    first = next((p for p in pivots if p is not None), None)
+    if first is None:
+        return []
+    j = first.joint
+    link = robot.links[j]
+    q = ", ".join(f"{x:.3g}" for x in first.q)
+    left_out = (
+        "; forward_dynamics is left out"
+        if structurally_singular_joint(robot, dynamics, pivots) is not None
+        else ""
+    )
+    return [
+        Diagnostic(
+            robot.source,
+            *link.location,
+            f"links[{j}]",
+            f"the mass matrix B(q) is singular at q = [{q}]: joint {j + 1} moves too little inertia "
+            "(forward dynamics is undefined there; check the masses and inertias from this link on)"
+            + left_out,
+            "warning",
+        )
+    ]
 
 
 @dataclass(frozen=True)

@@ -45,6 +45,7 @@ class CodeUnit:
     base: BaseParameters | None = None  # its base parameters, when they exist
     warnings: tuple[Diagnostic, ...] = ()  # what only the derived model reveals
     trig: str = "inline"  # C only: "inline" (the generated sincos helper) or "libm"
+    omitted: tuple[tuple[str, str], ...] = ()  # (function, why it is left out), for every target
 
 
 _TEMPLATES = {
@@ -122,6 +123,7 @@ def render(target: Target, unit: CodeUnit) -> dict[str, str]:
         "c_signature": lambda f: c_signature(unit.prefix, unit.precision, f),
         "literal": printer.literal,
         "trig": unit.trig,
+        "omitted": dict(unit.omitted),
         "angle_array": _angle_array,
         "standard": unit.standard,
         "standard_names": parameter_names(unit.robot.dof),
