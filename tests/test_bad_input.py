@@ -409,8 +409,11 @@ def test_missing_file_is_an_input_error(tmp_path):
     missing = tmp_path / "nowhere.yaml"
     run = run_cli("validate", missing)
     assert run.code == 1
-    (m,) = diagnostics(run, str(missing), 1)
-    assert m.group("rest").startswith("cannot read the file"), m.group(0)
+    # no line or column: there is no content to point into (issue 19)
+    assert run.stderr.splitlines() == [
+        f"{missing}: cannot read the robot file: no such file",
+        "dyngen: 1 error; nothing was written",
+    ]
 
 
 def test_zero_byte_file(tmp_path):

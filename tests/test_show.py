@@ -249,7 +249,7 @@ def test_missing_matplotlib_is_a_clear_import_error(tmp_path, monkeypatch) -> No
     for name in [m for m in sys.modules if m == "matplotlib" or m.startswith("matplotlib.")]:
         monkeypatch.setitem(sys.modules, name, None)
     with pytest.raises(
-        ImportError, match=r"dyngen show needs matplotlib: pip install 'dyngen\[show\]'"
+        ImportError, match=r"dyngen show needs matplotlib, .*: pip install matplotlib"
     ):
         render(load_robot(PUMA).robot, np.zeros(6), tmp_path / "robot.png")
     assert not (tmp_path / "robot.png").exists()

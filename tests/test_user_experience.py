@@ -84,3 +84,112 @@ def test_check_fails_when_the_regressor_is_wrong(monkeypatch):
     assert [
         line.split()[-1] for line in result.output.splitlines() if line.startswith("regressor")
     ] == ["FAIL"]
+
+
+# -- bug 2: interrupted while writing ------------------------------------------------------
+
+
+@pytest.mark.parametrize(("signame", "status"), [("SIGINT", 130), ("SIGTERM", 143)])
+def test_interrupt_while_writing_leaves_nothing_behind(tmp_path, signame, status):
+    """A real process, stopped by a real signal after its first temporary file is written."""
+    import os
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    from dyngen.files import PAUSE_HOOK
+
+    out, flag = tmp_path / "out", tmp_path / "writing"
+    env = {**os.environ, PAUSE_HOOK: str(flag)}
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "dyngen", "generate", str(PUMA), "-o", str(out)],
+        env=env,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    try:
+        deadline = time.monotonic() + 120
+        while not flag.exists():
+            assert proc.poll() is None, proc.stderr.read()
+            assert time.monotonic() < deadline, "the writer never reached its pause"
+            time.sleep(0.05)
+        assert [p.name for p in out.iterdir() if p.name.endswith(".tmp")], "no temporary file yet"
+        proc.send_signal(getattr(signal, signame))
+        _, stderr = proc.communicate(timeout=60)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    assert proc.returncode == status, stderr
+    assert list(out.iterdir()) == [], "a temporary or partial output was left behind"
+    assert "Traceback" not in stderr and "Aborted!" not in stderr
+    assert "no temporary file was left behind" in stderr
+
+
+# -- bug 3: the picture's format is the one its name says ----------------------------------
+
+
+@pytest.mark.parametrize(
+    ("name", "magic"),
+    [("arm.jpg", b"\xff\xd8\xff"), ("arm.JPEG", b"\xff\xd8\xff"), ("arm.png", b"\x89PNG")],
+)
+def test_show_writes_the_format_the_suffix_names(tmp_path, name, magic):
+    pytest.importorskip("matplotlib", reason="dyngen show needs matplotlib (pip install .)")
+    result = invoke("show", PLANAR, "-o", tmp_path / name)
+    assert result.exit_code == 0, result.output
+    assert (tmp_path / name).read_bytes().startswith(magic)
+
+
+@pytest.mark.parametrize("name", ["arm.gif", "arm.tiff", "arm"])
+def test_show_refuses_unknown_picture_formats(tmp_path, name):
+    result = invoke("show", PLANAR, "-o", tmp_path / name)
+    assert result.exit_code == 2 and not any(tmp_path.iterdir())
+    assert ".png, .svg, .pdf, .jpg, .jpeg" in result.output
+
+
+# -- messages ------------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("command", ["validate", "generate", "info", "check", "show"])
+def test_missing_file_and_folder_get_one_message_and_exit_status(tmp_path, command):
+    (tmp_path / "robots").mkdir()
+    missing = invoke(command, tmp_path / "nothing.yaml")
+    folder = invoke(command, tmp_path / "robots")
+    assert missing.exit_code == folder.exit_code == 1, (missing.output, folder.output)
+    assert (
+        f"{tmp_path / 'nothing.yaml'}: cannot read the robot file: no such file\n" in missing.output
+    )
+    assert (
+        f"{tmp_path / 'robots'}: cannot read the robot file: it is a folder, not a file\n"
+        in folder.output
+    )
+    assert ":1:1" not in missing.output + folder.output
+
+
+def test_unwritable_output_folder_names_the_file_being_written(tmp_path, monkeypatch):
+    """The folder refuses new files (as a read-only folder does for a non-root user)."""
+    import tempfile
+
+    def refuse(*args, **kwargs):
+        raise PermissionError(13, "Permission denied", f"{kwargs['dir']}/.x.c.abc123.tmp")
+
+    monkeypatch.setattr(tempfile, "mkstemp", refuse)
+    result = invoke("generate", PLANAR, "-o", tmp_path, "-t", "c")
+    assert result.exit_code == 1
+    line = result.output.strip().splitlines()[-1]
+    assert (
+        line
+        == f"dyngen: {tmp_path / 'planar2r_dynamics.c'}: cannot write: Permission denied; nothing was written"
+    )
+    assert ".tmp" not in result.output
+
+
+def test_show_and_closed_form_are_core_dependencies():
+    """The README's tutorial (show, --target markdown) must work after `pip install .`."""
+    import tomllib
+
+    project = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]
+    names = {d.split(">")[0].split("<")[0].split("=")[0].strip() for d in project["dependencies"]}
+    assert {"matplotlib", "sympy"} <= names
+    readme = (ROOT / "README.md").read_text()
+    assert "dyngen[show]" not in readme and "dyngen[equations]" not in readme

@@ -2,7 +2,9 @@
 
 Exit status: 0 success; 1 invalid input (diagnostics on stderr, nothing written), a failed
 check, or stale outputs under --check;
-2 command-line usage error (Click); 3 internal error (a bug: please report it).
+2 command-line usage error (Click); 3 internal error (a bug: please report it);
+130 interrupted by Ctrl-C (SIGINT), 143 by SIGTERM (128 + the signal's number, as shells
+report it; no temporary file is left behind).
 """
 
 from __future__ import annotations
@@ -22,6 +24,16 @@ from .pipeline import AUTO, GenerateConfig
 EXIT_INVALID = 1
 EXIT_INTERNAL = 3
 EXIT_STALE = 1  # generate --check: outputs would change
+EXIT_INTERRUPTED = 128 + 2  # SIGINT, as shells report it
+EXIT_TERMINATED = 128 + 15  # SIGTERM
+
+
+class Terminated(BaseException):
+    """SIGTERM, raised in the main thread like KeyboardInterrupt so ``finally`` blocks run."""
+
+
+def _on_sigterm(signum, frame) -> None:
+    raise Terminated()
 
 
 def _report(diagnostics: list[Diagnostic]) -> None:
@@ -31,14 +43,34 @@ def _report(diagnostics: list[Diagnostic]) -> None:
 
 def _run(action) -> None:
     """Run ``action`` and map its outcome onto the exit status (the one place that does)."""
+    import signal
+    import threading
+
+    previous = None
+    if threading.current_thread() is threading.main_thread():
+        previous = signal.signal(signal.SIGTERM, _on_sigterm)
+    try:
+        _outcome(action)
+    finally:
+        if previous is not None:
+            signal.signal(signal.SIGTERM, previous)
+
+
+def _outcome(action) -> None:
     try:
         action()
+    except KeyboardInterrupt:
+        click.echo("\ndyngen: interrupted (Ctrl-C); no temporary file was left behind", err=True)
+        sys.exit(EXIT_INTERRUPTED)
+    except Terminated:
+        click.echo("dyngen: terminated (SIGTERM); no temporary file was left behind", err=True)
+        sys.exit(EXIT_TERMINATED)
     except InputError as exc:
         _report(exc.diagnostics)
         n = sum(d.severity == "error" for d in exc.diagnostics)
         click.echo(f"dyngen: {n} error{'s' if n != 1 else ''}; nothing was written", err=True)
         sys.exit(EXIT_INVALID)
-    except (click.exceptions.Exit, click.ClickException, SystemExit, KeyboardInterrupt):
+    except (click.exceptions.Exit, click.ClickException, SystemExit):
         raise
     except OSError as exc:  # the file system refused: a folder missing, a file in the way, no space
         where = f"{exc.filename}: " if exc.filename else ""
@@ -66,7 +98,7 @@ def main() -> None:
 
 
 @main.command()
-@click.argument("robot_file", type=click.Path(dir_okay=False, path_type=Path))
+@click.argument("robot_file", type=click.Path(path_type=Path))
 @click.option(
     "--target",
     "-t",
@@ -193,7 +225,7 @@ def generate(
 
 
 @main.command()
-@click.argument("robot_file", type=click.Path(dir_okay=False, path_type=Path))
+@click.argument("robot_file", type=click.Path(path_type=Path))
 @click.option("--strict", is_flag=True, help="Treat warnings as errors.")
 def validate(robot_file: Path, strict: bool) -> None:
     """Check a robot description and print a one-line summary."""
@@ -213,7 +245,7 @@ def validate(robot_file: Path, strict: bool) -> None:
 
 
 @main.command()
-@click.argument("robot_file", type=click.Path(dir_okay=False, path_type=Path))
+@click.argument("robot_file", type=click.Path(path_type=Path))
 @click.option(
     "--base-parameters", "base", is_flag=True, help="List the base parameters and their count."
 )
@@ -240,7 +272,7 @@ def info(robot_file: Path, base: bool, timings: bool, as_json: bool, strict: boo
 
 
 @main.command()
-@click.argument("robot_file", type=click.Path(dir_okay=False, path_type=Path))
+@click.argument("robot_file", type=click.Path(path_type=Path))
 @click.option(
     "--states",
     default=20,
@@ -286,7 +318,7 @@ def check(robot_file: Path, states: int, seed: int, as_json: bool) -> None:
 
 
 @main.command()
-@click.argument("robot_file", type=click.Path(dir_okay=False, path_type=Path))
+@click.argument("robot_file", type=click.Path(path_type=Path))
 @click.option(
     "--q",
     "q_text",
@@ -301,10 +333,16 @@ def check(robot_file: Path, states: int, seed: int, as_json: bool) -> None:
     type=click.Path(dir_okay=False, path_type=Path),
     default=Path("robot.png"),
     show_default=True,
-    help="PNG file to write.",
+    help="Picture to write; its suffix picks the format: .png, .svg, .pdf, .jpg or .jpeg.",
 )
 def show(robot_file: Path, q_text: str | None, output: Path) -> None:
     """Draw the chain at a configuration: links, frames, joint axes, centres of mass, gravity."""
+    from .show import output_format
+
+    try:
+        output_format(output)
+    except ValueError as exc:
+        raise click.BadParameter(str(exc), param_hint="--output") from exc
 
     def action() -> None:
         from .show import show as draw
@@ -314,7 +352,7 @@ def show(robot_file: Path, q_text: str | None, output: Path) -> None:
         except ValueError as exc:
             raise click.BadParameter(str(exc), param_hint="--q") from exc
         except ImportError as exc:
-            click.echo(f"dyngen show: {exc}", err=True)
+            click.echo(f"dyngen: {exc}", err=True)
             sys.exit(EXIT_INVALID)
         click.echo(f"wrote {path}", err=True)
 
@@ -356,8 +394,8 @@ def _load(robot_file: Path, strict: bool):
 
 
 @main.command()
-@click.argument("robot_file", type=click.Path(dir_okay=False, path_type=Path))
-@click.argument("log_file", type=click.Path(dir_okay=False, path_type=Path))
+@click.argument("robot_file", type=click.Path(path_type=Path))
+@click.argument("log_file", type=click.Path(path_type=Path))
 @click.option(
     "--output",
     "-o",

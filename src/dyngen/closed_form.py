@@ -33,7 +33,7 @@ least absolutely) are dropped as round-off. In the documents, fractions with a s
 terminating decimal expansion are printed as decimals (9.81, not 981/100); the others
 stay fractions (398/75), so the printed equations are exact too.
 
-SymPy is an optional dependency (``pip install 'dyngen[equations]'``), imported only here.
+SymPy is a core dependency, imported only here (never by the derivation).
 """
 
 from __future__ import annotations
@@ -57,7 +57,10 @@ RESIDUE = 1e-12  #: floating coefficients below this (relative, and absolute) ar
 DECIMAL_DIGITS = 12  #: fractions that terminate within this many digits are printed as decimals
 LINE_WIDTH = 90  #: characters of LaTeX per line before a long element is broken
 
-_MISSING_SYMPY = "closed-form output needs sympy: pip install 'dyngen[equations]'"
+_MISSING_SYMPY = (
+    "closed-form output needs sympy, one of dyngen's dependencies, which is not installed "
+    "here: pip install 'sympy>=1.12,<1.15' (or reinstall dyngen with pip install .)"
+)
 
 SymPyExpr = Any  # sympy.Expr; SymPy is imported lazily
 

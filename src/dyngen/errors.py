@@ -7,7 +7,8 @@ from dataclasses import dataclass, field
 
 @dataclass(frozen=True, order=True)
 class Diagnostic:
-    """One problem, printed as ``file:line:col: key: message`` (warnings say so)."""
+    """One problem, printed as ``file:line:col: key: message`` (warnings say so); line 0
+    means the whole file (``file: message``), e.g. a file that cannot be read."""
 
     file: str
     line: int
@@ -17,7 +18,7 @@ class Diagnostic:
     severity: str = "error"  # "error" | "warning"
 
     def __str__(self) -> str:
-        where = f"{self.file}:{self.line}:{self.column}: "
+        where = f"{self.file}:{self.line}:{self.column}: " if self.line else f"{self.file}: "
         kind = "warning: " if self.severity == "warning" else ""
         key = f"{self.key}: " if self.key else ""
         return f"{where}{kind}{key}{self.message}"

@@ -117,7 +117,7 @@ def load_robot(path: str | Path, display_name: str | None = None) -> LoadResult:
     from .files import read_input
 
     name = display_name or str(path)
-    return parse_robot(read_input(Path(path), name, "the file"), name)
+    return parse_robot(read_input(Path(path), name, "the robot file"), name)
 
 
 def parse_robot(data: bytes | str, file: str = "<robot>") -> LoadResult:

@@ -31,7 +31,27 @@ from .linalg import matvec, vadd
 from .model import Convention, JointType, Robot, default_value
 from .quantity import QuantityError, parse_quantity
 
-MATPLOTLIB_MISSING = "dyngen show needs matplotlib: pip install 'dyngen[show]'"
+MATPLOTLIB_MISSING = (
+    "dyngen show needs matplotlib, one of dyngen's dependencies, which is not installed here: "
+    "pip install matplotlib (or reinstall dyngen with pip install .)"
+)
+
+#: Picture formats by file suffix (JPEG through Pillow, which matplotlib depends on).
+FORMATS = {"png": "png", "svg": "svg", "pdf": "pdf", "jpg": "jpeg", "jpeg": "jpeg"}
+
+
+def output_format(path: str | Path) -> str:
+    """The format the suffix of ``path`` names, or ValueError listing the supported ones
+    (a picture is never written in another format than its name says)."""
+    suffix = Path(path).suffix.lower().lstrip(".")
+    if suffix not in FORMATS:
+        supported = ", ".join(f".{s}" for s in FORMATS)
+        got = f"'.{suffix}'" if suffix else "no suffix"
+        raise ValueError(
+            f"{Path(path).name}: {got} is not a picture format dyngen writes; use {supported}"
+        )
+    return FORMATS[suffix]
+
 
 #: Two chain vertices closer than this (m) are one point.
 _SAME_POINT = 1e-9
@@ -400,7 +420,8 @@ def draw(geometry: Geometry, title: str | None = None):
 
 
 def render(robot: Robot, q: Sequence[float] | np.ndarray, path: str | Path, title=None):
-    """Draw the chain at ``q`` and save it at ``path`` (PNG; SVG or PDF by the suffix); returns the Figure.
+    """Draw the chain at ``q`` and save it at ``path`` in the format its suffix names (PNG,
+    SVG, PDF or JPEG; see :data:`FORMATS`); returns the Figure.
 
     Links are drawn base → frame 1 → … → frame n through the knees (see the module
     docstring), each link frame as a labelled red/green/blue x/y/z triad (frames sharing an
@@ -409,13 +430,13 @@ def render(robot: Robot, q: Sequence[float] | np.ndarray, path: str | Path, titl
     gravity direction as a black arrow, on equal axes.
     """
     fig = draw(chain_geometry(robot, q), title)
-    suffix = Path(path).suffix.lower().lstrip(".")
-    fmt = suffix if suffix in ("svg", "pdf") else "png"
+    fmt = output_format(path)
     # no software versions or dates in the file: the same robot and q give the same bytes
     metadata = {
         "png": {"Software": None},
         "svg": {"Creator": None},
         "pdf": {"Creator": None, "Producer": None, "CreationDate": None},
+        "jpeg": None,  # Pillow writes no version or date into a JPEG
     }[fmt]
     fig.savefig(path, dpi=120, format=fmt, metadata=metadata)
     return fig
