@@ -54,7 +54,8 @@ OLD_MTIME_NS = 1_000_000_000 * 1_000_000_000  # 2001-09-09, so any rewrite shows
 FUNCTIONS = ("mass_matrix", "coriolis_matrix", "coriolis_vector", "gravity", "inverse_dynamics")
 
 _DIAGNOSTIC = re.compile(r"(?P<file>.+?):(?P<line>\d+):(?P<col>\d+): (?P<rest>.*)\Z")
-_SUMMARY = re.compile(r"dyngen: (?P<n>\d+) errors?; nothing was written\Z")
+# commands that write say so; validate, which never writes, only counts (issue 19)
+_SUMMARY = re.compile(r"dyngen: (?P<n>\d+) errors?(; nothing was written)?\Z")
 _PROGRESS = re.compile(r"(wrote|unchanged) .+\Z")
 
 
@@ -412,7 +413,7 @@ def test_missing_file_is_an_input_error(tmp_path):
     # no line or column: there is no content to point into (issue 19)
     assert run.stderr.splitlines() == [
         f"{missing}: cannot read the robot file: no such file",
-        "dyngen: 1 error; nothing was written",
+        "dyngen: 1 error",  # validate never writes, so it does not say that nothing was
     ]
 
 

@@ -193,3 +193,63 @@ def test_show_and_closed_form_are_core_dependencies():
     assert {"matplotlib", "sympy"} <= names
     readme = (ROOT / "README.md").read_text()
     assert "dyngen[show]" not in readme and "dyngen[equations]" not in readme
+
+
+def test_validate_does_not_say_nothing_was_written(tmp_path):
+    robot = tmp_path / "arm.yaml"
+    robot.write_text("name: arm\nlinks:\n  - {joint: revolute, mas: 1}\n")
+    validate = invoke("validate", robot)
+    assert validate.exit_code == 1
+    assert validate.output.splitlines()[-1] == "dyngen: 2 errors"
+    generate = invoke("generate", robot, "-o", tmp_path / "out")
+    assert generate.output.splitlines()[-1] == "dyngen: 2 errors; nothing was written"
+
+
+def test_verbose_shows_stage_progress_in_a_log(tmp_path):
+    """Not a terminal: one line per stage with -v, as it starts; nothing without -v."""
+    verbose = invoke("generate", PLANAR, "-o", tmp_path, "-v")
+    lines = verbose.output.splitlines()
+    assert "dyngen: derive (recursive)..." in lines and "dyngen: emit (c)..." in lines
+    assert lines.index("dyngen: derive (recursive)...") < lines.index("dyngen: emit (c)...")
+    assert "\r" not in verbose.output
+    plain = invoke("generate", PLANAR, "-o", tmp_path / "plain")
+    assert "dyngen: derive" not in plain.output
+
+
+def _stderr_on_a_terminal(*args) -> bytes:
+    """Run ``python -m dyngen ARGS`` with stderr on a pseudo-terminal; what it printed there."""
+    import os
+    import pty
+    import subprocess
+    import sys
+
+    leader, follower = pty.openpty()
+    try:
+        proc = subprocess.run(
+            [sys.executable, "-m", "dyngen", *map(str, args)],
+            stderr=follower,
+            stdout=subprocess.DEVNULL,
+            timeout=120,
+        )
+    finally:
+        os.close(follower)
+    seen = b""
+    while True:
+        try:
+            chunk = os.read(leader, 65536)
+        except OSError:  # EIO: the terminal's other side is closed and drained
+            break
+        if not chunk:
+            break
+        seen += chunk
+    os.close(leader)
+    assert proc.returncode == 0, seen
+    return seen
+
+
+def test_a_terminal_gets_a_live_progress_line(tmp_path):
+    """stderr on a terminal: the stage line is rewritten in place, then cleared."""
+    seen = _stderr_on_a_terminal("generate", PLANAR, "-o", tmp_path)
+    assert b"\r\x1b[Kdyngen: derive (recursive)..." in seen
+    assert b"\r\x1b[Kdyngen: emit (numpy)...\r\x1b[K" in seen  # the last stage, then cleared
+    assert _stderr_on_a_terminal("generate", PLANAR, "-o", tmp_path / "q", "-q") == b""

@@ -41,8 +41,13 @@ def _report(diagnostics: list[Diagnostic]) -> None:
         click.echo(str(d), err=True)
 
 
-def _run(action) -> None:
-    """Run ``action`` and map its outcome onto the exit status (the one place that does)."""
+def _run(action, writes: bool = True) -> None:
+    """Run ``action`` and map its outcome onto the exit status (the one place that does).
+
+    ``writes``: whether the command writes files, so that its error summary says that
+    nothing was written (``validate``, ``info`` and ``check`` never write, and say only how
+    many errors there were).
+    """
     import signal
     import threading
 
@@ -50,13 +55,13 @@ def _run(action) -> None:
     if threading.current_thread() is threading.main_thread():
         previous = signal.signal(signal.SIGTERM, _on_sigterm)
     try:
-        _outcome(action)
+        _outcome(action, "; nothing was written" if writes else "")
     finally:
         if previous is not None:
             signal.signal(signal.SIGTERM, previous)
 
 
-def _outcome(action) -> None:
+def _outcome(action, nothing_written: str) -> None:
     try:
         action()
     except KeyboardInterrupt:
@@ -68,19 +73,20 @@ def _outcome(action) -> None:
     except InputError as exc:
         _report(exc.diagnostics)
         n = sum(d.severity == "error" for d in exc.diagnostics)
-        click.echo(f"dyngen: {n} error{'s' if n != 1 else ''}; nothing was written", err=True)
+        click.echo(f"dyngen: {n} error{'s' if n != 1 else ''}{nothing_written}", err=True)
         sys.exit(EXIT_INVALID)
     except (click.exceptions.Exit, click.ClickException, SystemExit):
         raise
     except OSError as exc:  # the file system refused: a folder missing, a file in the way, no space
         where = f"{exc.filename}: " if exc.filename else ""
-        click.echo(f"dyngen: {where}{exc.strerror or exc}; nothing was written", err=True)
+        click.echo(f"dyngen: {where}{exc.strerror or exc}{nothing_written}", err=True)
         sys.exit(EXIT_INVALID)
     except Exception:  # a bug in dyngen, not in the input
         click.echo(traceback.format_exc(), err=True)
         click.echo(
             "dyngen: internal error (this is a bug in dyngen, not in your robot file); "
-            "please report it with the robot file and the message above. Nothing was written.",
+            "please report it with the robot file and the message above."
+            + (" Nothing was written." if nothing_written else ""),
             err=True,
         )
         sys.exit(EXIT_INTERNAL)
@@ -193,10 +199,9 @@ def generate(
             precision=precision,
             trig=trig,
         )
-        stages = _stages(quiet)
+        stages = _stages(quiet, verbose)
         files, warnings = pipeline.generate(loaded.robot, config, stages)
-        if stages.report is not None:
-            click.echo("\r\033[K", err=True, nl=False)  # clear the progress line
+        _end_progress(stages)
         if verbose:
             click.echo(stages.summary(), err=True)
         _warn(warnings, strict)
@@ -241,7 +246,7 @@ def validate(robot_file: Path, strict: bool) -> None:
             f"total mass {robot.total_mass:.6g} kg"
         )
 
-    _run(action)
+    _run(action, writes=False)
 
 
 @main.command()
@@ -259,16 +264,16 @@ def info(robot_file: Path, base: bool, timings: bool, as_json: bool, strict: boo
         import json
 
         from .pipeline import code_unit
-        from .progress import Stages
         from .report import format_info, robot_info
 
         robot = _load(robot_file, strict).robot
-        stages = Stages()
+        stages = _stages(quiet=False)
         unit = code_unit(robot, GenerateConfig(targets=()), stages)  # counts only, no source
+        _end_progress(stages)
         data = robot_info(robot, unit, stages.times if timings else None, base)
         click.echo(json.dumps(data, indent=2) if as_json else format_info(data))
 
-    _run(action)
+    _run(action, writes=False)
 
 
 @main.command()
@@ -301,20 +306,25 @@ def check(robot_file: Path, states: int, seed: int, as_json: bool) -> None:
         from .emit import render
 
         robot = _load(robot_file, False).robot
-        unit = pipeline.code_unit(robot, GenerateConfig(targets=(Target.C,)))
-        _report(list(unit.warnings))
-        sources = render(Target.C, unit)
+        stages = _stages(quiet=False)
+        unit = pipeline.code_unit(robot, GenerateConfig(targets=(Target.C,)), stages)
+        with stages.stage("emit (c)"):
+            sources = render(Target.C, unit)
         base = unit.base.values if unit.base is not None else None
         try:
-            result = check_robot(robot_file, robot, sources, states, seed, base_values=base)
+            with stages.stage("compile and compare"):
+                result = check_robot(robot_file, robot, sources, states, seed, base_values=base)
         except CompileError as exc:
+            _end_progress(stages)
             click.echo(f"dyngen check: the generated code does not compile here:\n{exc}", err=True)
             sys.exit(EXIT_INVALID)
+        _end_progress(stages)
+        _report(list(unit.warnings))
         click.echo(json.dumps(result.as_json(), indent=2) if as_json else result.format())
         if not result.passed:
             sys.exit(EXIT_INVALID)
 
-    _run(action)
+    _run(action, writes=False)
 
 
 @main.command()
@@ -359,13 +369,24 @@ def show(robot_file: Path, q_text: str | None, output: Path) -> None:
     _run(action)
 
 
-def _stages(quiet: bool):
-    """Stage timing, with a progress line on stderr only when it is a terminal (never in scripts)."""
+def _stages(quiet: bool, verbose: bool = False):
+    """Stage timing with live progress on stderr: one self-overwriting line when stderr is a
+    terminal, one line per stage with ``-v`` elsewhere (a log), nothing in scripts otherwise."""
     from .progress import Stages
 
-    if quiet or not sys.stderr.isatty():
+    if quiet:
         return Stages()
-    return Stages(lambda name: click.echo(f"\r\033[Kdyngen: {name}...", err=True, nl=False))
+    if sys.stderr.isatty():
+        return Stages(lambda name: click.echo(f"\r\033[Kdyngen: {name}...", err=True, nl=False))
+    if verbose:
+        return Stages(lambda name: click.echo(f"dyngen: {name}...", err=True))
+    return Stages()
+
+
+def _end_progress(stages) -> None:
+    """Clear the terminal's progress line (a log's lines stay)."""
+    if stages.report is not None and sys.stderr.isatty():
+        click.echo("\r\033[K", err=True, nl=False)
 
 
 def _warn(warnings: list[Diagnostic], strict: bool) -> None:
