@@ -253,3 +253,30 @@ def test_a_terminal_gets_a_live_progress_line(tmp_path):
     assert b"\r\x1b[Kdyngen: derive (recursive)..." in seen
     assert b"\r\x1b[Kdyngen: emit (numpy)...\r\x1b[K" in seen  # the last stage, then cleared
     assert _stderr_on_a_terminal("generate", PLANAR, "-o", tmp_path / "q", "-q") == b""
+
+
+# -- info --json: numbers as numbers, the full inertia, joint names ------------------------
+
+
+def test_info_json_gives_numbers_full_inertia_and_names(tmp_path):
+    robot = tmp_path / "arm.yaml"
+    robot.write_text(
+        "name: arm\nparameters: {m_load: 0.5}\nlinks:\n"
+        "  - {joint: revolute, a: 0.4318, alpha: pi/2, mass: 2, com: [0.1, 0, 0],"
+        " inertia: {ixx: 0.02, iyy: 0.03, izz: 0.04, ixy: 0.001, iyz: -0.002}}\n"
+        "  - {joint: prismatic, d: 0.2, mass: m_load}\n"
+    )
+    result = CliRunner().invoke(main, ["info", str(robot), "--json"])
+    assert result.exit_code == 0, result.output
+    data = json.loads(result.stdout)
+    assert data["joint_names"] == ["joint1", "joint2"]
+    first, second = data["links"]
+    assert first["a"] == 0.4318 and first["alpha"] == pytest.approx(1.5707963267948966, abs=0)
+    assert first["exact"] == {"alpha": "pi/2"} and first["joint_name"] == "joint1"
+    assert first["inertia"] == [[0.02, 0.001, 0.0], [0.001, 0.03, -0.002], [0.0, -0.002, 0.04]]
+    assert second["d"] == 0.2 and second["mass"] == 0.5 and second["exact"] == {"mass": "m_load"}
+    for link in data["links"]:
+        for key in ("a", "alpha", "d", "theta", "mass"):
+            assert type(link[key]) is float, (key, link[key])
+    text = invoke("info", robot).output  # the table still shows how the file wrote them
+    assert " pi/2 " in text and "0.4318" in text

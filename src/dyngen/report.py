@@ -1,7 +1,9 @@
 """What ``dyngen info`` shows: the robot as a table, and what the generated code costs.
 
 Everything is first collected as plain data (:func:`robot_info`), which ``--json`` prints
-as it is and :func:`format_info` lays out for people.
+as it is and :func:`format_info` lays out for people. In that data every number is a JSON
+number (a runtime parameter at its default); how the file wrote a value that is not a
+plain number (``pi/2``, a parameter's name) is under the link's ``"exact"`` key.
 """
 
 from __future__ import annotations
@@ -32,6 +34,15 @@ def _number_text(x) -> str:
     return x.name if isinstance(x, Parameter) else f"{float(x):.6g}"
 
 
+def _exact_text(x) -> str | None:
+    """How the file wrote ``x`` when a float does not say it: a parameter's name, k*pi/n."""
+    if isinstance(x, Parameter):
+        return x.name
+    if isinstance(x, Quantity) and x.pi_multiple is not None and x.pi_multiple != 0:
+        return _angle_text(x)
+    return None
+
+
 def robot_info(
     robot: Robot,
     unit: CodeUnit | None = None,
@@ -42,17 +53,22 @@ def robot_info(
     links = []
     for i, link in enumerate(robot.links):
         inertia = [[default_value(v) for v in row] for row in link.inertia]
+        geometry = {"a": link.a, "alpha": link.alpha, "d": link.d, "theta": link.theta}
         entry = {
             "link": i + 1,
+            "name": robot.link_name(i),
             "joint": link.joint.value,
-            "a": _number_text(link.a),
-            "alpha": _angle_text(link.alpha),
-            "d": _number_text(link.d),
-            "theta": _angle_text(link.theta),
+            "joint_name": robot.joint_name(i),
+            **{key: default_value(v) for key, v in geometry.items()},
             "mass": default_value(link.mass),
             "com": [default_value(v) for v in link.com],
+            "inertia": inertia,
             "principal_moments": list(principal_moments(tuple(tuple(r) for r in inertia))),
         }
+        values = {**geometry, "mass": link.mass}
+        exact = {key: t for key, v in values.items() if (t := _exact_text(v)) is not None}
+        if exact:
+            entry["exact"] = exact
         if link.motor is not None:
             entry["motor"] = {
                 "inertia": default_value(link.motor.inertia),
@@ -68,6 +84,7 @@ def robot_info(
     info: dict = {
         "name": robot.name,
         "dof": robot.dof,
+        "joint_names": list(robot.joint_names),
         "convention": robot.convention.value,
         "gravity": [default_value(g) for g in robot.gravity],
         "total_mass": robot.total_mass,
@@ -119,9 +136,14 @@ def format_info(info: dict) -> str:
     for link in info["links"]:
         com = "[" + ", ".join(f"{c:.4g}" for c in link["com"]) + "]"
         moments = ", ".join(f"{m:.4g}" for m in link["principal_moments"])
+        exact = link.get("exact", {})
+        a, alpha, d, theta = (
+            exact.get(key, "0" if link[key] == 0 else f"{link[key]:.6g}")
+            for key in ("a", "alpha", "d", "theta")
+        )
         lines.append(
-            f"{link['link']:>4}  {link['joint']:<9} {link['a']:>9} {link['alpha']:>8} {link['d']:>9} "
-            f"{link['theta']:>8} {link['mass']:>10.5g}  {com:<28} {moments}"
+            f"{link['link']:>4}  {link['joint']:<9} {a:>9} {alpha:>8} {d:>9} "
+            f"{theta:>8} {link['mass']:>10.5g}  {com:<28} {moments}"
         )
         extras = []
         if "motor" in link:
