@@ -280,3 +280,58 @@ def test_info_json_gives_numbers_full_inertia_and_names(tmp_path):
             assert type(link[key]) is float, (key, link[key])
     text = invoke("info", robot).output  # the table still shows how the file wrote them
     assert " pi/2 " in text and "0.4318" in text
+
+
+# -- the C header says which libraries to link ---------------------------------------------
+
+
+def _undefined_libm_symbols(source, tmp_path) -> set[str]:
+    """The libm functions an object file needs, by nm: compiled at -O0 -fno-builtin so that
+    every call written in the C stays a call."""
+    import shutil
+    import subprocess
+
+    from dyngen.emit import _LIBM
+
+    if not (shutil.which("gcc") and shutil.which("nm")):
+        pytest.skip("needs gcc and nm (binutils)")
+    obj = tmp_path / "unit.o"
+    subprocess.run(
+        ["gcc", "-std=c99", "-O0", "-fno-builtin", "-c", str(source), "-o", str(obj)], check=True
+    )
+    nm = subprocess.run(["nm", "-u", str(obj)], capture_output=True, text=True, check=True)
+    names = {line.split()[-1] for line in nm.stdout.splitlines() if line.strip()}
+    return names & {n + s for n in _LIBM for s in ("", "f")}
+
+
+@pytest.mark.parametrize(
+    ("robot_text", "args"),
+    [
+        (None, ()),  # the PUMA 560
+        (None, ("--trig", "libm", "--precision", "float")),
+        (
+            "name: pris\nlinks:\n  - {joint: prismatic, mass: 1}\n  - {joint: prismatic, alpha: pi/2, mass: 1}\n",
+            (),
+        ),
+    ],
+)
+def test_header_says_which_libraries_to_link(tmp_path, robot_text, args):
+    import re
+
+    robot = PUMA
+    if robot_text is not None:
+        robot = tmp_path / "robot.yaml"
+        robot.write_text(robot_text)
+    out = tmp_path / "out"
+    assert invoke("generate", robot, "-o", out, "-t", "c", "-q", *args).exit_code == 0
+    (header,) = out.glob("*.h")
+    (source,) = out.glob("*.c")
+    note = re.search(r"Linking: (.*?)\*/", header.read_text(), re.S).group(1)
+    needed = _undefined_libm_symbols(source, tmp_path)
+    if needed:
+        calls = re.match(r"link with -lm \(libm\): the code calls (.*?) from <math.h>", note)
+        assert calls and set(calls.group(1).split(", ")) == needed, (note, needed)
+        assert note.rstrip().endswith("-lm")
+    else:
+        assert note.startswith("no library is needed under gcc and clang")
+        assert "-lm" not in note.rstrip().splitlines()[-1]

@@ -7,6 +7,8 @@ pure function of the model and the dyngen version: no dates, no host names, stab
 
 from __future__ import annotations
 
+import re
+
 from dataclasses import dataclass
 from enum import Enum
 from importlib import resources
@@ -124,6 +126,7 @@ def render(target: Target, unit: CodeUnit) -> dict[str, str]:
         "literal": printer.literal,
         "trig": unit.trig,
         "omitted": dict(unit.omitted),
+        "linking_note": lambda calls: linking_note(unit, calls),
         "angle_array": _angle_array,
         "standard": unit.standard,
         "standard_names": parameter_names(unit.robot.dof),
@@ -138,10 +141,63 @@ def render(target: Target, unit: CodeUnit) -> dict[str, str]:
         ),
     }
     env.filters["literal"] = printer.literal
-    files = {}
-    for template, name in _TEMPLATES[target]:
-        files[name.format(prefix=unit.prefix)] = env.get_template(template).render(context)
-    return files
+    rendered = {}
+    # the C source first: the header's linking note lists the libm functions it calls
+    for template, name in sorted(_TEMPLATES[target], key=lambda t: t[0].endswith(".h.j2")):
+        text = env.get_template(template).render(context)
+        rendered[name.format(prefix=unit.prefix)] = text
+        if template == "c/dynamics.c.j2":
+            context["libm_calls"] = libm_calls(text)
+    return {
+        name.format(prefix=unit.prefix): rendered[name.format(prefix=unit.prefix)]
+        for _, name in _TEMPLATES[target]
+    }
+
+
+# <math.h> functions (C99 7.12) that generated code might call, double and float forms
+_LIBM = (
+    "sin cos tan asin acos atan atan2 sinh cosh tanh exp log log10 pow sqrt cbrt hypot "
+    "fabs floor ceil fmod round trunc rint nearbyint lrint copysign fmin fmax"
+).split()
+_LIBM_CALL = re.compile(r"\b(" + "|".join(f"{f}f?" for f in _LIBM) + r")\s*\(")
+
+
+def linking_note(unit: CodeUnit, calls: list[str]) -> list[str]:
+    """What the C header says about linking: -lm exactly when the source calls libm."""
+    p, fma = unit.prefix.upper(), "fma" if unit.precision == "double" else "fmaf"
+    fast = "FP_FAST_FMA" + ("F" if unit.precision == "float" else "")
+    if not calls:
+        return [
+            "Linking: no library is needed under gcc and clang. Another compiler that defines",
+            f"  {fast} calls C99's {fma}() for {p}_FMA: link with -lm there (or define {p}_NO_FMA).",
+            f"  For example: cc -std=c99 -O2 -c {unit.prefix}_dynamics.c && "
+            f"cc app.o {unit.prefix}_dynamics.o",
+        ]
+    lines = [f"Linking: link with -lm (libm): the code calls {', '.join(calls)} from <math.h>"]
+    if unit.trig == "inline" and {"sin", "sinf"} & set(calls):
+        limit = "1e5" if unit.precision == "double" else "1e4"
+        lines[-1] += ","
+        lines.append(
+            f"  sin and cos only for angles {unit.prefix}_sincos does not reduce itself"
+            f" (beyond {limit} rad, NaN, infinite)."
+        )
+    else:
+        lines[-1] += "."
+    return [
+        *lines,
+        f"  Under gcc and clang {p}_FMA is __builtin_{fma}; another compiler that defines",
+        f"  {fast} calls C99's {fma}(), also in libm.",
+        f"  For example: cc -std=c99 -O2 -c {unit.prefix}_dynamics.c && "
+        f"cc app.o {unit.prefix}_dynamics.o -lm",
+    ]
+
+
+def libm_calls(source: str) -> list[str]:
+    """The <math.h> functions a C source calls, outside comments and preprocessor lines
+    (``fma``, which only the FMA macro's non-GNU branch calls, is the header's own note)."""
+    code = re.sub(r"/\*.*?\*/", " ", source, flags=re.S)
+    code = "\n".join(line for line in code.splitlines() if not line.lstrip().startswith("#"))
+    return sorted({m.group(1) for m in _LIBM_CALL.finditer(code)})
 
 
 _CONVENTIONS = {
