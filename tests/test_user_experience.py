@@ -335,3 +335,56 @@ def test_header_says_which_libraries_to_link(tmp_path, robot_text, args):
     else:
         assert note.startswith("no library is needed under gcc and clang")
         assert "-lm" not in note.rstrip().splitlines()[-1]
+
+
+# -- silent unit mistakes: the checks on the model, for every front end ---------------------
+
+
+def test_unit_checks_work_on_a_joint_frame_model_with_given_locations():
+    """What a URDF front end will call: a Robot of joint frames and its own locations."""
+    from dyngen.model import Convention, JointFrame, JointType, Link, Robot
+    from dyngen.sanity import unit_warnings
+
+    identity = ((1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0))
+    frame = JointFrame((0.0, 0.0, 400.0), identity, (0.0, 0.0, 1.0), rpy=(0.0, 90.0, 0.0))
+    link = Link(JointType.REVOLUTE, mass=1.0, com=(0.0, 0.0, 0.1), frame=frame, location=(3, 5))
+    robot = Robot("arm", Convention.FRAMES, (0.0, 0.0, -9.81), (link,), source="arm.urdf")
+    found = unit_warnings(robot, {"links[0].rpy[1]": (7, 20)})
+    assert [(d.key, d.line, d.column, d.severity) for d in found] == [
+        ("links[0].rpy[1]", 7, 20, "warning"),
+        ("links[0].xyz[2]", 3, 5, "warning"),  # no location given: the link's
+    ]
+    assert "for 90 degrees write pi/2" in found[0].message
+    assert "write 0.4" in found[1].message
+
+
+@pytest.mark.parametrize(
+    ("row", "expect"),
+    [
+        ("alpha: 6.2831853072", None),  # 2*pi to 11 digits: a full turn, fine
+        ("theta: -6.3", "write -0.109956"),  # not a multiple of 15 degrees
+        ("theta: 360", "for 360 degrees write 2*pi"),
+        ("theta: 135", "for 135 degrees write 3*pi/4"),
+        ("d: 4.9", None),
+        ("d: 5.1", "write 0.0051"),
+        ("a: 0.5, com: [0, 0, 0.9]", None),  # beyond 2 L = 1 m? no: 0.9 m
+        ("a: 0.5, com: [0, 0, 1.1]", "beyond max(2 x the robot's size 0.5 m, 1 m) = 1 m"),
+        ("a: 3, com: [5.9, 0, 0]", None),
+        ("a: 3, com: [6.1, 0, 0]", "= 6 m"),
+    ],
+)
+def test_unit_thresholds(tmp_path, row, expect):
+    robot = tmp_path / "arm.yaml"
+    robot.write_text(f"name: arm\nlinks:\n  - {{joint: revolute, mass: 1, {row}}}\n")
+    result = invoke("validate", robot)
+    assert result.exit_code == 0, result.output
+    warnings = [
+        line
+        for line in result.output.splitlines()
+        if any(m in line for m in ("more than a full turn", "longer than any", "plausible link"))
+    ]
+    if expect is None:
+        assert warnings == []
+    else:
+        assert len(warnings) == 1 and expect in warnings[0], result.output
+        assert invoke("validate", robot, "--strict").exit_code == 1

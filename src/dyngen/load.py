@@ -170,6 +170,9 @@ def parse_robot(data: bytes | str, file: str = "<robot>") -> LoadResult:
     robot = reader.robot(root, file)
     if diag.errors or robot is None:
         raise InputError(sorted(diag.errors) + sorted(diag.warnings))
+    from .sanity import unit_warnings  # likely unit mistakes: degrees, millimetres (issue 19)
+
+    diag.items.extend(unit_warnings(robot, reader.locations))
     return LoadResult(robot, sorted(diag.warnings))
 
 
@@ -197,12 +200,14 @@ class _Reader:
         self.parameters: dict[str, Parameter] = {}
         self.parameter_nodes: dict[str, yaml.Node] = {}
         self.used_parameters: set[str] = set()
+        self.locations: dict[str, tuple[int, int]] = {}  # key path → (line, column)
 
     # -- generic -------------------------------------------------------------------------
     def _visit(self, node: yaml.Node, path: str) -> bool:
         self.visits += 1
         if self.visits > MAX_NODES:
             raise _TooLarge
+        self.locations[path] = _where(node)  # the value node, visited after its key
         if node.tag not in _STANDARD_TAGS:
             self.error(node, path, f"YAML tag {node.tag!r} is not allowed in a robot file")
             return False

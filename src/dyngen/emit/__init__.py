@@ -8,7 +8,6 @@ pure function of the model and the dyngen version: no dates, no host names, stab
 from __future__ import annotations
 
 import re
-
 from dataclasses import dataclass
 from enum import Enum
 from importlib import resources
@@ -156,9 +155,10 @@ def render(target: Target, unit: CodeUnit) -> dict[str, str]:
 
 # <math.h> functions (C99 7.12) that generated code might call, double and float forms
 _LIBM = (
-    "sin cos tan asin acos atan atan2 sinh cosh tanh exp log log10 pow sqrt cbrt hypot "
-    "fabs floor ceil fmod round trunc rint nearbyint lrint copysign fmin fmax"
-).split()
+    "sin", "cos", "tan", "asin", "acos", "atan", "atan2", "sinh", "cosh", "tanh", "exp", "log",
+    "log10", "pow", "sqrt", "cbrt", "hypot", "fabs", "floor", "ceil", "fmod", "round", "trunc",
+    "rint", "nearbyint", "lrint", "copysign", "fmin", "fmax",
+)  # fmt: skip
 _LIBM_CALL = re.compile(r"\b(" + "|".join(f"{f}f?" for f in _LIBM) + r")\s*\(")
 
 

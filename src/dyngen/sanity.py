@@ -1,0 +1,153 @@
+"""Plausibility of a loaded robot's units: the mistakes that validate silently otherwise.
+
+A robot file in SI units is what dyngen reads; the commonest slips are angles in degrees
+(``alpha: 90``), lengths in millimetres (``d: 400``) and a centre of mass scaled by 1e3
+instead of 1e-3 (the Robotics Toolbox's IRB 140 has one at 198 km). None of these is
+invalid as a number, so they are warnings (errors under ``--strict``), each naming the
+likely fix. The checks work on the :class:`~dyngen.model.Robot` alone plus a map from key
+paths (``links[1].alpha``) to file locations, so every front end (YAML, URDF) can call
+them. The thresholds, and why:
+
+- **Angles beyond a full turn**, |θ| > 2π (+1e-9): a DH angle or a joint frame's roll,
+  pitch or yaw is defined modulo 2π, so nobody writes 3π on purpose, while every common
+  degree value (15°, 30°, 45°, 60°, 90°, …, 360°) lies beyond 2π rad. When the number is
+  a whole number of degrees that is a multiple of 15°, the message gives the exact π form.
+- **Lengths beyond 5 m** (DH a and d, a joint frame's offset): the largest industrial arms
+  reach about 4 m (e.g. KUKA's KR 1000 titan, 3.2 m), so a single link offset above 5 m
+  is almost surely millimetres; the message gives the value in metres.
+- **Centres of mass beyond the robot's size**: a link's centre of mass lies within the
+  link, and no point of the robot is farther from its joint than the chain's total length
+  L = Σ (|a_i| + |d_i| + ‖offset_i‖). A centre of mass with ‖c‖ > max(2 L, 1 m) is
+  outside any plausible link (the factor 2 and the 1 m floor leave room for tools and
+  counterweights, and for tiny robots whose L is a few centimetres).
+
+Runtime parameters are checked at their default values.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Mapping
+from fractions import Fraction
+
+from .errors import Diagnostic
+from .model import Parameter, Robot, default_value
+
+FULL_TURN = 2 * math.pi
+ANGLE_TOLERANCE = 1e-9  # 2π written as a float rounded at the 10th digit is still a full turn
+MAX_LENGTH = 5.0  # m: above any industrial arm's single link offset (largest reach ~4 m)
+COM_SIZE_FACTOR = 2.0  # ‖c‖ > max(2 L, 1 m) is outside any plausible link
+COM_FLOOR = 1.0  # m
+DEGREE_STEP = 15  # multiples of 15° are the degree values tables use
+
+Where = Callable[[str], tuple[int, int]]
+
+
+def unit_warnings(
+    robot: Robot, locations: Mapping[str, tuple[int, int]] | Where
+) -> list[Diagnostic]:
+    """Warnings for likely unit mistakes in ``robot`` (see the module docstring).
+
+    ``locations`` maps a key path (``links[0].alpha``, ``links[2].com``) to its (line,
+    column) in the file, or is a function doing so; a path without a location falls back
+    to the link's own location.
+    """
+    where = locations if callable(locations) else _lookup(locations)
+    found: list[Diagnostic] = []
+
+    def warn(i: int, key: str, message: str) -> None:
+        path = f"links[{i}].{key}" if key else f"links[{i}]"
+        try:
+            line, column = where(path)
+        except KeyError:
+            line, column = robot.links[i].location
+        found.append(Diagnostic(robot.source, line, column, path, message, "warning"))
+
+    size = robot_size(robot)
+    for i, link in enumerate(robot.links):
+        for key, value in _angles(link):
+            message = _angle_problem(value)
+            if message:
+                warn(i, key, message)
+        for key, value in _lengths(link):
+            x = _number(value)
+            if x is not None and abs(x) > MAX_LENGTH:
+                warn(
+                    i,
+                    key,
+                    f"{x:g} m is longer than any robot link ({MAX_LENGTH:g} m; the largest "
+                    f"industrial arms reach about 4 m); if it is in millimetres, write {x / 1000:g}",
+                )
+        com = [_number(c) for c in link.com]
+        if all(c is not None for c in com):
+            norm = math.sqrt(sum(c * c for c in com))  # type: ignore[operator]
+            limit = max(COM_SIZE_FACTOR * size, COM_FLOOR)
+            if norm > limit:
+                warn(
+                    i,
+                    "com",
+                    f"the centre of mass is {norm:g} m from the link frame's origin, beyond "
+                    f"max(2 x the robot's size {size:.3g} m, 1 m) = {limit:.3g} m, so outside any "
+                    "plausible link; check its unit (millimetres? a factor 1e3 for 1e-3?)",
+                )
+    return found
+
+
+def robot_size(robot: Robot) -> float:
+    """L = Σ (|a_i| + |d_i| + ‖offset_i‖): no point of the robot's skeleton is farther from
+    the base (in m; parameters at their defaults)."""
+    total = 0.0
+    for link in robot.links:
+        for _, value in _lengths(link):
+            x = _number(value)
+            total += abs(x) if x is not None else 0.0
+    return total
+
+
+def _lookup(locations: Mapping[str, tuple[int, int]]) -> Where:
+    def where(path: str) -> tuple[int, int]:
+        return locations[path]
+
+    return where
+
+
+def _number(value) -> float | None:
+    try:
+        x = default_value(value)
+    except (TypeError, ValueError):
+        return None
+    return x if math.isfinite(x) else None
+
+
+def _angles(link):
+    if link.frame is None:
+        return [("alpha", link.alpha), ("theta", link.theta)]
+    return [(f"rpy[{k}]", v) for k, v in enumerate(link.frame.rpy)]
+
+
+def _lengths(link):
+    if link.frame is None:
+        return [("a", link.a), ("d", link.d)]
+    return [(f"xyz[{k}]", v) for k, v in enumerate(link.frame.translation)]
+
+
+def _angle_problem(value) -> str | None:
+    """The message for an angle beyond a full turn, or None."""
+    x = _number(value)
+    if x is None or abs(x) <= FULL_TURN + ANGLE_TOLERANCE:
+        return None
+    text = f"{x:g} rad is more than a full turn (2*pi rad)"
+    if isinstance(value, Parameter):
+        text = f"the default {text}"
+    if x == round(x) and round(x) % DEGREE_STEP == 0:
+        return f"{text}; angles are in radians: for {round(x)} degrees write {_pi_text(round(x))}"
+    return f"{text}; angles are in radians: if it is in degrees, write {x * math.pi / 180:.6g}"
+
+
+def _pi_text(degrees: int) -> str:
+    """k*pi/n for a whole number of degrees (180 → pi, -90 → -pi/2, 135 → 3*pi/4)."""
+    f = Fraction(degrees, 180)
+    sign = "-" if f < 0 else ""
+    num, den = abs(f.numerator), f.denominator
+    head = "pi" if num == 1 else f"{num}*pi"
+    return f"{sign}{head}" if den == 1 else f"{sign}{head}/{den}"
