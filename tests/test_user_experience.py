@@ -388,3 +388,26 @@ def test_unit_thresholds(tmp_path, row, expect):
     else:
         assert len(warnings) == 1 and expect in warnings[0], result.output
         assert invoke("validate", robot, "--strict").exit_code == 1
+
+
+@pytest.mark.parametrize("method", ["auto", "lagrange"])
+def test_panda_with_a_point_mass_hand_on_its_axis_has_no_forward_dynamics(tmp_path, method):
+    """Issue 19's third case: modified DH, the last link a point mass on joint 7's axis."""
+    text = (ROOT / "robots" / "panda.yaml").read_text()
+    last = text.rindex("- joint: revolute")
+    tail = text[last:]
+    tail = tail.replace("com: [0.010517, -0.004252, 0.061597]", "com: [0, 0, 0.061597]")
+    tail = tail.replace(
+        "inertia: {ixx: 0.012516, iyy: 0.010027, izz: 0.004815, ixy: -0.000428, "
+        "ixz: -0.001196, iyz: -0.000741}",
+        "inertia: {ixx: 0, iyy: 0, izz: 0}",
+    )
+    assert tail != text[last:] and "com: [0, 0, 0.061597]" in tail and "izz: 0}" in tail
+    robot = tmp_path / "panda.yaml"
+    robot.write_text(text[:last] + tail)
+    result = invoke("generate", robot, "-o", tmp_path / "out", "--method", method)
+    assert result.exit_code == 0, result.output
+    for path in (tmp_path / "out").iterdir():
+        assert "forward_dynamics(" not in path.read_text(), path.name
+    header = (tmp_path / "out" / "panda_dynamics.h").read_text()
+    assert "No forward_dynamics: B(q) is structurally singular: joint 7 moves no inertia" in header

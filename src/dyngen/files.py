@@ -12,10 +12,12 @@ PAUSE_HOOK = "DYNGEN_TEST_PAUSE_WHILE_WRITING"  # tests only: see write_outputs
 
 
 def write_outputs(
-    directory: Path, files: dict[str, str], extra: dict[Path, str] | None = None
+    directory: Path,
+    files: dict[str, str] | dict[str, bytes],
+    extra: dict[Path, str] | None = None,
 ) -> list[Path]:
     """Write ``files`` into ``directory`` (and ``extra`` at their own paths); return the
-    paths whose content changed.
+    paths whose content changed. Text is written as UTF-8, bytes as they are.
 
     Every changed file is first written to a temporary file beside its destination, and
     only when all are written are they renamed into place, so a failure part-way leaves no
@@ -31,13 +33,15 @@ def write_outputs(
     file, the writer creates it after the first temporary file is written and then sleeps,
     so a test can interrupt it exactly there.
     """
-    targets = {directory / name: content for name, content in files.items()}
+    targets: dict[Path, str | bytes] = {
+        directory / name: content for name, content in files.items()
+    }
     targets.update(extra or {})
     temporaries: list[Path] = []
     pending: list[tuple[Path, Path]] = []
     try:
         for path, content in sorted(targets.items()):
-            data = content.encode("utf-8")
+            data = content if isinstance(content, bytes) else content.encode("utf-8")
             if path.is_file() and path.read_bytes() == data:
                 continue
             path.parent.mkdir(parents=True, exist_ok=True)

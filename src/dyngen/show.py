@@ -438,7 +438,14 @@ def render(robot: Robot, q: Sequence[float] | np.ndarray, path: str | Path, titl
         "pdf": {"Creator": None, "Producer": None, "CreationDate": None},
         "jpeg": None,  # Pillow writes no version or date into a JPEG
     }[fmt]
-    fig.savefig(path, dpi=120, format=fmt, metadata=metadata)
+    import io
+
+    from .files import write_outputs
+
+    picture = io.BytesIO()
+    fig.savefig(picture, dpi=120, format=fmt, metadata=metadata)
+    path = Path(path)  # written all at once: an interruption leaves no half picture
+    write_outputs(path.parent if str(path.parent) else Path("."), {path.name: picture.getvalue()})
     return fig
 
 
