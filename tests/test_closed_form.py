@@ -293,7 +293,9 @@ def test_robots_above_the_limit_are_refused_politely():
 
 def test_missing_sympy_is_reported_with_the_install_hint(monkeypatch):
     monkeypatch.setitem(sys.modules, "sympy", None)  # `import sympy` now raises ImportError
-    with pytest.raises(ImportError, match=r"pip install 'dyngen\[equations\]'"):
+    with pytest.raises(
+        ImportError, match=r"needs sympy, one of dyngen's dependencies.*pip install"
+    ):
         closed_form(load_robot(ROBOTS / "planar2r.yaml").robot)
     with pytest.raises(ValueError):  # the size check needs no sympy
         closed_form(load_robot(ROBOTS / "panda.yaml").robot)
