@@ -72,7 +72,7 @@ def code_unit(robot: Robot, config: GenerateConfig, stages: Stages = NO_STAGES) 
         else {
             "forward_dynamics": f"B(q) is structurally singular: joint {singular + 1} moves no "
             "inertia at any configuration (check the masses and inertias from link "
-            f"{singular + 1} on)"
+            f"{robot.coordinate_links[singular] + 1} on)"
         }
     )
     with stages.stage("optimise (schedule programs)"):
@@ -205,7 +205,8 @@ def mass_matrix_warnings(
     if first is None:
         return []
     j = first.joint
-    link = robot.links[j]
+    index = robot.coordinate_links[j]  # coordinate j moves link `index`
+    link = robot.links[index]
     q = ", ".join(f"{x:.3g}" for x in first.q)
     left_out = (
         "; forward_dynamics is left out"
@@ -216,7 +217,7 @@ def mass_matrix_warnings(
         Diagnostic(
             robot.source,
             *link.location,
-            f"links[{j}]",
+            f"links[{index}]",
             f"the mass matrix B(q) is singular at q = [{q}]: joint {j + 1} moves too little inertia "
             "(forward dynamics is undefined there; check the masses and inertias from this link on)"
             + left_out,
@@ -269,4 +270,4 @@ def identification_problem(robot: Robot) -> IdentificationModel:
             "the regressor depends on runtime parameters (kinematic or gravity values given as "
             "parameters): identify needs them as numbers"
         )
-    return IdentificationModel(robot, tuple(parameter_names(robot.dof)), tuple(pi), base, dynamics)
+    return IdentificationModel(robot, tuple(parameter_names(robot)), tuple(pi), base, dynamics)
