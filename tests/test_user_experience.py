@@ -144,7 +144,7 @@ def test_show_writes_the_format_the_suffix_names(tmp_path, name, magic):
 def test_show_refuses_unknown_picture_formats(tmp_path, name):
     result = invoke("show", PLANAR, "-o", tmp_path / name)
     assert result.exit_code == 2 and not any(tmp_path.iterdir())
-    assert ".png, .svg, .pdf, .jpg, .jpeg" in result.output
+    assert "end the name with .png, .svg, .pdf, .jpg or .jpeg" in result.output
 
 
 # -- messages ------------------------------------------------------------------------------

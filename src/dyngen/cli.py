@@ -162,7 +162,12 @@ def main() -> None:
 )
 @click.option("--strict", is_flag=True, help="Treat warnings about the robot file as errors.")
 @click.option("--quiet", "-q", is_flag=True, help="Print nothing but problems.")
-@click.option("--verbose", "-v", is_flag=True, help="Print the time of every stage.")
+@click.option(
+    "--verbose",
+    "-v",
+    is_flag=True,
+    help="Print every stage as it starts (also in a log) and the time of each at the end.",
+)
 def generate(
     robot_file: Path,
     targets: tuple[str, ...],

@@ -45,11 +45,10 @@ def output_format(path: str | Path) -> str:
     (a picture is never written in another format than its name says)."""
     suffix = Path(path).suffix.lower().lstrip(".")
     if suffix not in FORMATS:
-        supported = ", ".join(f".{s}" for s in FORMATS)
-        got = f"'.{suffix}'" if suffix else "no suffix"
-        raise ValueError(
-            f"{Path(path).name}: {got} is not a picture format dyngen writes; use {supported}"
-        )
+        *others, last = (f".{s}" for s in FORMATS)
+        supported = f"{', '.join(others)} or {last}"
+        problem = f"'.{suffix}' is not a picture format dyngen writes" if suffix else "no suffix"
+        raise ValueError(f"{Path(path).name}: {problem}; end the name with {supported}")
     return FORMATS[suffix]
 
 
