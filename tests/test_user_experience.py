@@ -349,10 +349,10 @@ def test_unit_checks_work_on_a_joint_frame_model_with_given_locations():
     frame = JointFrame((0.0, 0.0, 400.0), identity, (0.0, 0.0, 1.0), rpy=(0.0, 90.0, 0.0))
     link = Link(JointType.REVOLUTE, mass=1.0, com=(0.0, 0.0, 0.1), frame=frame, location=(3, 5))
     robot = Robot("arm", Convention.FRAMES, (0.0, 0.0, -9.81), (link,), source="arm.urdf")
-    found = unit_warnings(robot, {"links[0].rpy[1]": (7, 20)})
+    found = unit_warnings(robot, {"links[0].origin.rpy[1]": (7, 20)})
     assert [(d.key, d.line, d.column, d.severity) for d in found] == [
-        ("links[0].rpy[1]", 7, 20, "warning"),
-        ("links[0].xyz[2]", 3, 5, "warning"),  # no location given: the link's
+        ("links[0].origin.rpy[1]", 7, 20, "warning"),
+        ("links[0].origin.xyz[2]", 3, 5, "warning"),  # no location given: the link's
     ]
     assert "for 90 degrees write pi/2" in found[0].message
     assert "write 0.4" in found[1].message
@@ -411,3 +411,19 @@ def test_panda_with_a_point_mass_hand_on_its_axis_has_no_forward_dynamics(tmp_pa
         assert "forward_dynamics(" not in path.read_text(), path.name
     header = (tmp_path / "out" / "panda_dynamics.h").read_text()
     assert "No forward_dynamics: B(q) is structurally singular: joint 7 moves no inertia" in header
+
+
+def test_unit_checks_on_the_yaml_joint_frame_form(tmp_path):
+    robot = tmp_path / "arm.yaml"
+    robot.write_text(
+        "name: arm\nlinks:\n"
+        "  - name: l1\n    joint: revolute\n    origin: {xyz: [0, 0, 300], rpy: [0, 0, 0]}\n"
+        "    axis: [0, 0, 1]\n    mass: 1\n    inertia: {ixx: 0.1, iyy: 0.1, izz: 0.1}\n"
+        "  - name: l2\n    joint: revolute\n    origin: {xyz: [0.3, 0, 0], rpy: [90, 0, 0]}\n"
+        "    axis: [0, 0, 1]\n    mass: 1\n    inertia: {ixx: 0.1, iyy: 0.1, izz: 0.1}\n"
+    )
+    result = invoke("validate", robot)
+    assert result.exit_code == 0, result.output
+    assert "links[0].origin.xyz[2]: 300 m is longer than any robot link" in result.output
+    assert "links[1].origin.rpy[0]: 90 rad is more than a full turn" in result.output
+    assert "for 90 degrees write pi/2" in result.output

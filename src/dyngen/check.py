@@ -132,6 +132,20 @@ class CDynamics:
         fn(*[a.ctypes.data_as(ptr) for a in arrays], out.ctypes.data_as(ptr))
         return out.astype(np.float64)
 
+    def call(self, name: str, inputs, shapes: list[tuple[int, ...]]):
+        """Any generated void function: one output array per shape, returned as a tuple."""
+        import numpy as np
+
+        fn = getattr(self.lib, f"{self.prefix}_{name}")
+        if self.params is not None:
+            inputs = [*inputs, self.params]
+        arrays = [np.ascontiguousarray(x, dtype=self.dtype) for x in inputs]
+        outputs = [np.full(int(np.prod(s)), np.nan, dtype=self.dtype) for s in shapes]
+        ptr = ctypes.POINTER(self.real)
+        fn.restype = None
+        fn(*[a.ctypes.data_as(ptr) for a in [*arrays, *outputs]])
+        return tuple(o.astype(np.float64).reshape(s) for o, s in zip(outputs, shapes, strict=True))
+
     def mass_matrix(self, q):
         return self._call("mass_matrix", [q], self.dof**2).reshape(self.dof, self.dof)
 
@@ -238,12 +252,18 @@ def check_robot(
     sources: dict[str, str],
     states: int = 20,
     seed: int = 0,
+    reference_text: str | None = None,
     base_values: tuple[float, ...] | None = None,
+    standard_values: tuple[float, ...] | None = None,
 ) -> CheckResult:
     """Compile ``sources`` (the C target) and compare every function with the reference.
 
+    The reference reads the robot file itself, or ``reference_text`` (a robot YAML, e.g.
+    what ``dyngen convert`` writes for a URDF or for a tree reduced by --tip/--lock).
     The regressor is held to τ through Y π = τ, with π computed here from the reference's
-    links; the base regressor through Y_b β = τ with the generated β (``base_values``).
+    links for a DH chain (for a tree, whose bodies the reference merges and reorders, the
+    generated π, ``standard_values``); the base regressor through Y_b β = τ with the
+    generated β (``base_values``).
     """
     import numpy as np
 
@@ -258,13 +278,23 @@ def check_robot(
         lib = compile_shared(source, compiler)
         params = np.array([p.default for p in robot.parameters]) if robot.parameters else None
         code = CDynamics(lib, source.name[: -len("_dynamics.c")], robot.dof, params=params)
-        reference = ReferenceRobot.from_file(robot_path)
+        reference = (
+            ReferenceRobot.from_file(robot_path)
+            if reference_text is None
+            else ReferenceRobot.from_yaml(reference_text)
+        )
         rng = np.random.default_rng(seed)
         present = {name for name in TOLERANCES if hasattr(code.lib, f"{code.prefix}_{name}")}
         if base_values is None:
             present.discard("base_regressor")
         errors = {name: 0.0 for name in TOLERANCES if name in present}
-        pi = standard_parameters_of(reference)
+        if reference.convention != "frames":
+            pi = standard_parameters_of(reference)
+        elif standard_values is not None:
+            pi = np.asarray(standard_values, dtype=float)
+        else:
+            present.discard("regressor")
+            pi = np.zeros(0)
 
         def record(name, actual, expected):
             expected = np.asarray(expected, dtype=float)

@@ -48,19 +48,24 @@ def unit_warnings(
 ) -> list[Diagnostic]:
     """Warnings for likely unit mistakes in ``robot`` (see the module docstring).
 
-    ``locations`` maps a key path (``links[0].alpha``, ``links[2].com``) to its (line,
-    column) in the file, or is a function doing so; a path without a location falls back
-    to the link's own location.
+    ``locations`` maps a key path (``links[0].alpha``, ``links[2].com``,
+    ``links[1].origin.xyz[2]``) to its (line, column) in the file, or is a function doing
+    so; a path without a location falls back to its vector's (``links[1].origin.xyz``),
+    then to the link's own location.
     """
     where = locations if callable(locations) else _lookup(locations)
     found: list[Diagnostic] = []
 
     def warn(i: int, key: str, message: str) -> None:
         path = f"links[{i}].{key}" if key else f"links[{i}]"
-        try:
-            line, column = where(path)
-        except KeyError:
-            line, column = robot.links[i].location
+        candidates = [path, path.rsplit("[", 1)[0]] if path.endswith("]") else [path]
+        line, column = robot.links[i].location
+        for candidate in candidates:
+            try:
+                line, column = where(candidate)
+                break
+            except KeyError:
+                continue
         found.append(Diagnostic(robot.source, line, column, path, message, "warning"))
 
     size = robot_size(robot)
@@ -122,13 +127,13 @@ def _number(value) -> float | None:
 def _angles(link):
     if link.frame is None:
         return [("alpha", link.alpha), ("theta", link.theta)]
-    return [(f"rpy[{k}]", v) for k, v in enumerate(link.frame.rpy)]
+    return [(f"origin.rpy[{k}]", v) for k, v in enumerate(link.frame.rpy)]
 
 
 def _lengths(link):
     if link.frame is None:
         return [("a", link.a), ("d", link.d)]
-    return [(f"xyz[{k}]", v) for k, v in enumerate(link.frame.translation)]
+    return [(f"origin.xyz[{k}]", v) for k, v in enumerate(link.frame.translation)]
 
 
 def _angle_problem(value) -> str | None:
