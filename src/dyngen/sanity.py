@@ -17,7 +17,8 @@ them. The thresholds, and why:
   is almost surely millimetres; the message gives the value in metres.
 - **Centres of mass beyond the robot's size**: a link's centre of mass lies within the
   link, and no point of the robot is farther from its joint than the chain's total length
-  L = Σ (|a_i| + |d_i| + ‖offset_i‖). A centre of mass with ‖c‖ > max(2 L, 1 m) is
+  L = Σ (|a_i| + |d_i|) over DH rows, Σ (|x_i| + |y_i| + |z_i|) over joint-frame offsets
+  (an upper bound of every link's length). A centre of mass with ‖c‖ > max(2 L, 1 m) is
   outside any plausible link (the factor 2 and the 1 m floor leave room for tools and
   counterweights, and for tiny robots whose L is a few centimetres).
 
@@ -99,8 +100,9 @@ def unit_warnings(
 
 
 def robot_size(robot: Robot) -> float:
-    """L = Σ (|a_i| + |d_i| + ‖offset_i‖): no point of the robot's skeleton is farther from
-    the base (in m; parameters at their defaults)."""
+    """L = Σ (|a_i| + |d_i|) over DH rows, Σ (|x_i| + |y_i| + |z_i|) over joint-frame
+    offsets: no point of the robot's skeleton is farther from the base (in m; parameters at
+    their defaults)."""
     total = 0.0
     for link in robot.links:
         for _, value in _lengths(link):
