@@ -59,7 +59,7 @@ def load_robot_file(
 
     path = Path(path)
     name = display_name or str(path)
-    data = read_input(path, name, "the file")
+    data = read_input(path, name, "the robot file")
     lock = dict(lock or {})
     if is_urdf(path, data):
         from .urdf import parse_urdf
