@@ -107,7 +107,7 @@ def skew(v: Vec3) -> Mat3:
 def congruence(r: Mat3, inertia: Mat3) -> Mat3:
     """R I Rᵀ: an inertia tensor re-expressed in the frame R maps into (symmetric result)."""
     ri = matmul(r, inertia)
-    rows = [[0.0] * 3 for _ in range(3)]
+    rows: list[list[Operand]] = [[0.0] * 3 for _ in range(3)]
     for i in range(3):
         for j in range(i, 3):
             rows[i][j] = rows[j][i] = dot(ri[i], r[j])

@@ -97,7 +97,8 @@ class Program:
                 for a in term.args:
                     walk(a)
 
-        for statement in (*self.assigns, *self.stores):
+        statements: tuple[Assign | Store, ...] = (*self.assigns, *self.stores)
+        for statement in statements:
             walk(statement.term)
         return tuple(frozenset(k) for k in kinds)
 
@@ -322,12 +323,11 @@ def _keep_sum_and_difference_products(
 
     def walk(term: Term, position: int, parent: Op | None) -> None:
         if isinstance(term, Temp) and term.index in products:
-            plain_sum = (
+            if (
                 parent is not None
                 and parent.op in (ADD, SUB)
                 and not any(isinstance(a, Op) and a.op == MUL for a in parent.args)
-            )
-            if plain_sum:
+            ):  # a plain sum
                 uses.setdefault(term.index, []).append((position, parent))
             else:
                 disqualified.add(term.index)

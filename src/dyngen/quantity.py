@@ -131,8 +131,8 @@ class _Parser:
         if not self.tokens:
             raise QuantityError("empty value")
         value = self.expr()
-        if self.peek() is not None:
-            raise QuantityError(f"unexpected {self.peek()[1]!r}")
+        if (tok := self.peek()) is not None:
+            raise QuantityError(f"unexpected {tok[1]!r}")
         return value
 
     def expr(self) -> _Linear:

@@ -97,7 +97,7 @@ def rotated_about_z(inertia: SpatialInertia, c: Operand, s: Operand) -> SpatialI
     yz = s * ixz + c * iyz
     hx, hy, hz = inertia.first_moment
     h = (c * hx - s * hy, s * hx + c * hy, hz)
-    return SpatialInertia(inertia.mass, h, ((xx, xy, xz), (xy, yy, yz), (xz, yz, izz)))  # type: ignore[arg-type]
+    return SpatialInertia(inertia.mass, h, ((xx, xy, xz), (xy, yy, yz), (xz, yz, izz)))
 
 
-ZERO_INERTIA = SpatialInertia(0.0, (0.0, 0.0, 0.0), ((0.0,) * 3,) * 3)  # type: ignore[arg-type]
+ZERO_INERTIA = SpatialInertia(0.0, (0.0, 0.0, 0.0), ((0.0,) * 3,) * 3)
