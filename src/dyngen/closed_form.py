@@ -16,8 +16,8 @@ chance); group the terms by their joint-dependent factor and factor each group's
 coefficient (m₂ (a₂ − 0.4), not 0.2 m₂ (5 a₂ − 2)). C is simplified per Christoffel
 coefficient of q̇_k, T per velocity monomial q̇_i q̇_j.
 
-Unlike ``sympy.trigsimp``, which searches and took 10-70 s for a 3-DOF arm, the
-linearisation is a single pass, linear in the number of terms, and always finishes: its
+Unlike ``sympy.trigsimp``, which searches (tens of seconds for a 3-DOF arm:
+bench/results/design.md), the linearisation is a single pass, linear in the number of terms, and always finishes: its
 result is exact and independent of the machine, so no time limit is needed (the size
 limit is the number of joints). Squares come out as double angles: s₂² is written
 ½ − ½ cos 2q₂, and c₂ s₂₃ as ½ (sin(2q₂ + q₃) + s₃).

@@ -130,8 +130,7 @@ class Program:
 
         Deterministic: a pure function of the program. The NumPy target prints
         :attr:`assigns` instead, whose statements are trees: fewer, longer lines cost
-        Python less. Measured on the Panda (gcc 12 -O3 -march=native, instructions per
-        call, before → after): τ 854 → 764, C 2249 → 2070, C q̇ + G 873 → 793.
+        Python less. What the order saves: bench/results/design.md.
         """
         assigns, stores = _split_for_registers(self.assigns, self.stores)
         statements: list[Assign | Store] = [*assigns, *stores]
@@ -306,9 +305,9 @@ def _keep_sum_and_difference_products(
 
     In GNU C mode gcc contracts a product across statements when every reader adds or
     subtracts it: the pair becomes two fused operations on p's two factors and q, three
-    values still live, and each then costs a register copy (without this rewrite, the
-    Panda's τ with gcc 12: 747 instructions per call under -std=c99, 766 in GNU C; with
-    it, 741 in both). A reader that is a call keeps the product; p·1 + q
+    values still live, and each then costs a register copy (without this rewrite GNU C
+    builds run more instructions than -std=c99 ones; with it both run the same number:
+    bench/results/design.md). A reader that is a call keeps the product; p·1 + q
     rounds exactly as p + q, and the product dies there, so the fused operation overwrites
     it in place. (The off-diagonal pairs ω_x ω_y ± ω̇_z of Khalil's U = S(ω̇) + S(ω)² in
     the Newton-Euler pass are this pattern.)
