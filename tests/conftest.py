@@ -1,13 +1,31 @@
-"""Shared test helpers: run the real pipeline, compile its C, load its NumPy module."""
+"""Shared test helpers: run the real pipeline, compile its C, load its NumPy module.
+
+Tools. Every test that runs a program besides the Python running pytest gets it from
+``require_tool`` (and an optional pip package from ``require_module``): outside CI a missing
+one skips the test with a reason naming the Debian (or pip) package that provides it;
+inside CI (``CI=true``, as ``.ci/run`` sets) it fails the test, since CI installs them all.
+Nothing else is looked up on PATH: dyngen itself runs as ``sys.executable -m dyngen``.
+
+Tiers. Compiler-heavy tests are marked ``slow``; ``python -m pytest -m "not slow"`` is the
+edit loop (it still generates, compiles and checks the robots in ``FAST_ROBOTS`` end to
+end), ``python -m pytest`` the full suite that CI runs.  The bundled robots are generated
+and compiled at most once per session (the ``bundled`` fixture), whichever modules use them.
+"""
 
 from __future__ import annotations
 
+import functools
+import importlib
 import importlib.util
 import itertools
 import os
 import shutil
+import subprocess
 import sys
+import tempfile
 from pathlib import Path
+from types import ModuleType
+from typing import NoReturn
 
 import numpy as np
 import pytest
@@ -17,17 +35,105 @@ from dyngen.check import STRICT_C_FLAGS, CDynamics  # noqa: F401  (re-exported f
 
 ROOT = Path(__file__).resolve().parent.parent
 ROBOTS = sorted((ROOT / "robots").glob("*.yaml"))
-IN_CI = bool(os.environ.get("CI"))
+IN_CI = os.environ.get("CI", "").strip().lower() not in ("", "0", "false", "no")
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
+# The program each test may run → the Debian 12 package that provides it. .ci/run installs
+# every one of these (tests/test_ci.py checks that it names them all).
+TOOL_PACKAGES = {
+    "gcc": "gcc",
+    "g++": "g++",
+    "clang": "clang",
+    "make": "make",
+    "cmake": "cmake",
+    "arm-none-eabi-gcc": "gcc-arm-none-eabi",
+    "qemu-system-arm": "qemu-system-arm",
+    "cppcheck": "cppcheck",
+}
+
+# Generated, compiled and compared in the quick tier; the other bundled robots only in the
+# full suite. planar2r has a textbook closed form, cylindrical3 a prismatic joint.
+FAST_ROBOTS = ("planar2r", "cylindrical3")
+
+
+def missing(what: str) -> NoReturn:
+    """A required tool or package is absent: skip outside CI, fail inside it."""
+    if IN_CI:
+        pytest.fail(f"{what} (CI=true: .ci/run installs it, so this is a failure)", pytrace=False)
+    pytest.skip(what, allow_module_level=True)  # also from a module's top level
+
+
+def require_tool(program: str, package: str | None = None) -> str:
+    """The path of ``program``; a missing one skips (outside CI) or fails (inside CI) the test,
+    naming the Debian package that provides it (``TOOL_PACKAGES`` unless ``package`` is given)."""
+    package = package or TOOL_PACKAGES[program]
+    path = shutil.which(program)
+    if path is None:
+        missing(f"{program} not found: install the Debian package {package}")
+    return path
+
+
+def require_module(name: str, package: str | None = None) -> ModuleType:
+    """Import an optional pip package, or skip (outside CI) / fail (inside CI) naming it."""
+    try:
+        return importlib.import_module(name)
+    except ImportError:
+        missing(f"Python package {name} not importable: pip install {package or name}")
+
+
+@functools.cache
+def _sanitizer_link_error(compiler: str) -> str | None:
+    """Why ``compiler -fsanitize=address,undefined`` cannot link a program (None: it can).
+    clang's runtimes are a separate Debian package that clang only recommends."""
+    with tempfile.TemporaryDirectory() as folder:
+        source = Path(folder) / "probe.c"
+        source.write_text("int main(void) { return 0; }\n")
+        proc = subprocess.run(
+            [
+                compiler,
+                "-fsanitize=address,undefined",
+                str(source),
+                "-o",
+                str(source.with_suffix("")),
+            ],
+            capture_output=True,
+            text=True,
+        )
+    return None if proc.returncode == 0 else proc.stderr.strip().splitlines()[-1]
+
+
+def require_sanitizers(compiler: str) -> str:
+    """``require_tool(compiler)``, and its AddressSanitizer and UBSan runtimes."""
+    path = require_tool(compiler)
+    error = _sanitizer_link_error(path)
+    if error is not None:
+        if compiler == "clang":
+            version = subprocess.run([path, "-dumpversion"], capture_output=True, text=True)
+            package = f"libclang-rt-{version.stdout.split('.')[0]}-dev"
+        else:
+            package = "libgcc-12-dev (libasan8, libubsan1)"
+        missing(f"{compiler} cannot link sanitized programs ({error}): install {package}")
+    return path
+
 
 def compilers() -> list[str]:
-    """gcc and clang; in CI a missing clang is an error, not a skip (.ci/run installs it)."""
-    found = [c for c in ("gcc", "clang") if shutil.which(c)]
-    if IN_CI and "clang" not in found:
-        raise RuntimeError("clang is required in CI (.ci/run installs it)")
-    return found
+    """The host C compilers every C test runs with; a test gets each through require_tool."""
+    return ["gcc", "clang"]
+
+
+def slow_unless_fast(name: str) -> tuple[pytest.MarkDecorator, ...]:
+    return () if name in FAST_ROBOTS else (pytest.mark.slow,)
+
+
+def robot_params() -> list:
+    """The bundled robots' paths as parameters: the ones outside FAST_ROBOTS marked slow."""
+    return [pytest.param(p, id=p.stem, marks=slow_unless_fast(p.stem)) for p in ROBOTS]
+
+
+def robot_names() -> list:
+    """The bundled robots' names as parameters, marked like ``robot_params``."""
+    return [pytest.param(p.stem, id=p.stem, marks=slow_unless_fast(p.stem)) for p in ROBOTS]
 
 
 def run_generate(robot: Path | str, out: Path, *args: str) -> Path:
@@ -44,7 +150,10 @@ def run_generate(robot: Path | str, out: Path, *args: str) -> Path:
 def compile_shared(source: Path, compiler: str = "gcc", extra: tuple[str, ...] = ()) -> Path:
     """Compile with the strict warning flags (any warning fails) into a uniquely named library."""
     return check.compile_shared(
-        source, compiler, extra, source.with_suffix(f".{compiler}{abs(hash(extra))}.so")
+        source,
+        require_tool(compiler),
+        extra,
+        source.with_suffix(f".{compiler}{abs(hash(extra))}.so"),
     )
 
 
@@ -69,6 +178,34 @@ def build(robot: Path | str, out: Path, compiler: str = "gcc", *args: str):
     return CDynamics(lib, prefix, loaded.dof), load_module(out / f"{prefix}_dynamics.py")
 
 
+class Bundled:
+    """The bundled robots generated (both targets, default options) and compiled with gcc, each
+    on first use and then kept for the session: ``bundled("puma560")`` → (CDynamics, module).
+    Tests only read them (and write nothing into ``bundled.folder(name)``)."""
+
+    def __init__(self, factory: pytest.TempPathFactory) -> None:
+        self._factory = factory
+        self._built: dict[str, tuple[CDynamics, ModuleType]] = {}
+        self._folders: dict[str, Path] = {}
+
+    def folder(self, name: str) -> Path:
+        """The folder holding ``name``'s generated files."""
+        self(name)
+        return self._folders[name]
+
+    def __call__(self, name: str) -> tuple[CDynamics, ModuleType]:
+        if name not in self._built:
+            folder = self._factory.mktemp(f"bundled-{name}")
+            self._built[name] = build(ROOT / "robots" / f"{name}.yaml", folder)
+            self._folders[name] = folder
+        return self._built[name]
+
+
+@pytest.fixture(scope="session")
+def bundled(tmp_path_factory) -> Bundled:
+    return Bundled(tmp_path_factory)
+
+
 def assert_close(actual, expected, rtol: float, what: str = "") -> None:
     """max |a − e| ≤ rtol · max(1, max |e|): relative to the quantity's scale."""
     actual, expected = np.asarray(actual), np.asarray(expected)
@@ -83,7 +220,7 @@ def random_state(rng: np.random.Generator, dof: int):
     return rng.uniform(-np.pi, np.pi, dof), rng.uniform(-2, 2, dof), rng.uniform(-3, 3, dof)
 
 
-@pytest.fixture(params=ROBOTS, ids=[p.stem for p in ROBOTS])
+@pytest.fixture(params=robot_params())
 def robot_path(request) -> Path:
     return request.param
 

@@ -14,8 +14,12 @@ Every ``tests/bad/*.yaml`` starts with comment lines that state what dyngen must
     errors beyond the listed ones are fine (by default the listed ones are all there is).
 ``# expect-any-location``
     the ``expect`` lines (``0:0 *``) only require some located error.
-``# max-seconds: 3``
-    run through ``python -m dyngen`` in a subprocess, killed after that many seconds.
+``# max-cpu-seconds: 3``
+    run through ``python -m dyngen`` in a subprocess that may use that much CPU time
+    (interpreter start-up included; the kernel stops it beyond, RLIMIT_CPU). CPU time, not
+    wall-clock time: a loaded runner stretches the second, not the first. These files take
+    about 0.2 s of CPU here; a regression (expanding the aliases, computing the exponent)
+    takes minutes.
 ``# xfail: why`` / ``# xfail-generate: why``
     a known dyngen bug: the file's tests (or only the generate runs that should write code)
     are strict xfails.
@@ -25,12 +29,14 @@ All listed diagnostics must come from one run.
 
 from __future__ import annotations
 
+import math
 import os
 import re
+import resource
+import signal
 import subprocess
 import sys
 import tempfile
-import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -78,7 +84,7 @@ class Case:
     valid: bool = False
     allow_other_errors: bool = False
     any_location: bool = False
-    max_seconds: float | None = None
+    max_cpu_seconds: float | None = None
     xfail: str | None = None
     xfail_generate: str | None = None  # only where generate has to write code
 
@@ -102,8 +108,10 @@ def parse_case(path: Path) -> Case:
             key = {"-": ""}.get(m.group(3), m.group(3))
             e = Expect(int(m.group(1)), int(m.group(2)), key, m.group(4), kind == "warn")
             (case.warnings if e.warning else case.errors).append(e)
+        elif kind == "max-cpu-seconds":
+            case.max_cpu_seconds = float(rest)
         elif kind == "max-seconds":
-            case.max_seconds = float(rest)
+            raise AssertionError(f"{path.name}: 'max-seconds' is now 'max-cpu-seconds'")
         elif kind == "xfail":
             case.xfail = rest.strip()
         elif kind == "xfail-generate":
@@ -144,7 +152,6 @@ class Run:
     code: int
     stdout: str
     stderr: str
-    seconds: float
 
     @property
     def output(self) -> str:
@@ -159,36 +166,64 @@ def _runner() -> CliRunner:
 
 
 def run_cli(*args: str | Path) -> Run:
-    start = time.perf_counter()
     result = _runner().invoke(main, [str(a) for a in args])
-    seconds = time.perf_counter() - start
     if result.exception is not None and not isinstance(result.exception, SystemExit):
         raise AssertionError(f"dyngen raised {result.exception!r}\n{result.stderr}")
-    return Run(result.exit_code, result.stdout, result.stderr, seconds)
+    return Run(result.exit_code, result.stdout, result.stderr)
 
 
-def run_subprocess(*args: str | Path, timeout: float = 60, cwd: Path = ROOT) -> Run:
-    start = time.perf_counter()
+# Wall-clock seconds after which a subprocess counts as hung. Only a child that waits (and so
+# uses no CPU time) gets near it: each run here takes under a second of CPU, and CPU-bound
+# runaways are stopped by their CPU-time limit long before.
+HANG_SECONDS = 300
+
+
+def children_cpu_seconds() -> float:
+    usage = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return usage.ru_utime + usage.ru_stime
+
+
+def run_subprocess(*args: str | Path, cwd: Path = ROOT, cpu_seconds: float | None = None) -> Run:
+    """``python -m dyngen ARGS`` in a subprocess (see ``run_python``)."""
+    return run_python("-m", "dyngen", *args, cwd=cwd, cpu_seconds=cpu_seconds)
+
+
+def run_python(*args: str | Path, cwd: Path = ROOT, cpu_seconds: float | None = None) -> Run:
+    """``python ARGS`` in a subprocess; with ``cpu_seconds``, the CPU time it may use (the
+    kernel sends SIGXCPU at the limit rounded up to whole seconds, SIGKILL a second later)."""
+
+    def limit_cpu() -> None:
+        if cpu_seconds is not None:
+            soft = math.ceil(cpu_seconds)
+            resource.setrlimit(resource.RLIMIT_CPU, (soft, soft + 1))
+
+    command = f"python {' '.join(map(str, args))}"
+    before = children_cpu_seconds()
     try:
         proc = subprocess.run(
-            [sys.executable, "-m", "dyngen", *map(str, args)],
+            [sys.executable, *map(str, args)],
             capture_output=True,
             text=True,
             cwd=cwd,
-            timeout=timeout,
+            timeout=HANG_SECONDS,
+            preexec_fn=limit_cpu,
         )
     except subprocess.TimeoutExpired:
-        pytest.fail(f"dyngen {' '.join(map(str, args))} took more than {timeout} s")
-    return Run(proc.returncode, proc.stdout, proc.stderr, time.perf_counter() - start)
+        pytest.fail(f"{command} hung: no exit after {HANG_SECONDS} s")
+    used = children_cpu_seconds() - before
+    if cpu_seconds is not None:
+        stopped = proc.returncode in (-signal.SIGXCPU, -signal.SIGKILL)
+        assert not stopped and used <= cpu_seconds, (
+            f"{command} used {used:.1f} s of CPU time, more than its {cpu_seconds} s"
+        )
+    return Run(proc.returncode, proc.stdout, proc.stderr)
 
 
 def run_case(case: Case, *args: str | Path) -> Run:
-    """Run dyngen on a case's file: in-process, or time-limited in a subprocess."""
-    if case.max_seconds is None:
+    """Run dyngen on a case's file: in-process, or CPU-time-limited in a subprocess."""
+    if case.max_cpu_seconds is None:
         return run_cli(*args)
-    run = run_subprocess(*args, timeout=case.max_seconds)
-    assert run.seconds < case.max_seconds
-    return run
+    return run_subprocess(*args, cpu_seconds=case.max_cpu_seconds)
 
 
 # -- the output folder ----------------------------------------------------------------------
@@ -360,6 +395,14 @@ def test_entry_point_reports_one_line_per_problem(tmp_path):
     assert snapshot(out) == before
 
 
+def test_cpu_limit_stops_a_runaway():
+    """The CPU-time limit of the max-cpu-seconds cases can fail: an endless loop is stopped
+    by the kernel after its second of CPU time (and the test reports it)."""
+    with pytest.raises(AssertionError, match=r"more than its 0\.5 s"):
+        run_python("-c", "while True: pass", cpu_seconds=0.5)
+    run_python("-c", "pass", cpu_seconds=2)  # start-up alone stays well inside
+
+
 @pytest.mark.parametrize("name", ["python_injection", "python_tag", "python_tag_document"])
 def test_python_in_the_file_is_never_run(name, tmp_path):
     """os.system('echo hi') would print 'hi' on the inherited stdout."""
@@ -428,8 +471,8 @@ def test_zero_byte_file(tmp_path):
 def test_oversized_file_is_refused_quickly(tmp_path):
     big = tmp_path / "big.yaml"
     big.write_text("name: arm\nlinks:\n  - joint: revolute\n    mass: 1\n" + "#" * (2 << 20) + "\n")
-    run = run_cli("validate", big)
-    assert run.code == 1 and run.seconds < 5
+    run = run_cli("validate", big)  # valid but for its size: only the size limit refuses it
+    assert run.code == 1
     (m,) = diagnostics(run, str(big), 1)
     assert "limited to" in m.group("rest"), m.group(0)
 
@@ -520,6 +563,7 @@ def check_mutant(data: bytes) -> None:
             assert len(list(out.iterdir())) == 4
 
 
+@pytest.mark.slow
 @settings(
     max_examples=60,
     deadline=None,

@@ -11,7 +11,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from conftest import ROOT, STRICT_C_FLAGS
+from conftest import ROOT, STRICT_C_FLAGS, require_tool
 
 from dyngen.reference import ReferenceRobot
 
@@ -35,7 +35,13 @@ def tree(folder: Path) -> dict[str, bytes]:
     return {p.name: p.read_bytes() for p in sorted(folder.iterdir())}
 
 
-@pytest.mark.parametrize("robot", [PANDA, PUMA], ids=["panda", "puma560"])
+@pytest.mark.parametrize(
+    "robot",
+    [
+        pytest.param(ROOT / "robots" / "planar2r.yaml", id="planar2r"),
+        *(pytest.param(p, id=p.stem, marks=pytest.mark.slow) for p in (PANDA, PUMA)),
+    ],
+)
 def test_output_is_byte_identical_across_hash_seeds(robot, tmp_path):
     outputs = []
     for seed in ("0", "1", "12345"):
@@ -49,6 +55,7 @@ def test_output_is_byte_identical_across_hash_seeds(robot, tmp_path):
     )  # no date
 
 
+@pytest.mark.slow
 def test_check_reports_stale_files_and_writes_nothing(tmp_path):
     out = tmp_path / "gen"
     result = dyngen("generate", PUMA, "-o", out, "--check")
@@ -98,13 +105,15 @@ def examples(tmp_path) -> Path:
     return tmp_path / "examples"
 
 
+@pytest.mark.slow
 def test_makefile_example(examples):
     make = [
-        "make",
+        require_tool("make"),
         "-C",
         str(examples / "make"),
         f"ROBOT={PUMA}",
         f"DYNGEN={sys.executable} -m dyngen",
+        f"CC={require_tool('gcc')}",
     ]
     run = subprocess.run([*make, "run"], capture_output=True, text=True)
     assert run.returncode == 0, run.stdout + run.stderr
@@ -117,7 +126,7 @@ def test_makefile_example(examples):
     robot_copy = examples / "copy" / PUMA.name
     shutil.copy(PUMA, robot_copy)  # a newer robot file with the same content (and name)
     rebuild = subprocess.run(
-        [*make[:3], f"ROBOT={robot_copy}", make[4], "all"], capture_output=True, text=True
+        [*make[:3], f"ROBOT={robot_copy}", *make[4:], "all"], capture_output=True, text=True
     )
     assert rebuild.returncode == 0, rebuild.stderr
     assert binary.stat().st_mtime_ns == stamp, (
@@ -125,33 +134,38 @@ def test_makefile_example(examples):
     )
 
 
-@pytest.mark.skipif(shutil.which("cmake") is None, reason="cmake not installed")
+@pytest.mark.slow
 def test_cmake_example(examples):
+    """The CMake example, with dyngen run by this interpreter (a CMake list: program, -m,
+    dyngen), not a console script looked up on PATH."""
+    cmake = require_tool("cmake")
+    require_tool("make")  # the default generator's build tool
     build = examples / "cmake" / "build"
-    dyngen_program = shutil.which("dyngen")
-    assert dyngen_program, "the dyngen console script must be on PATH"
     configure = subprocess.run(
         [
-            "cmake",
+            cmake,
             "-S",
             str(examples / "cmake"),
             "-B",
             str(build),
             f"-DROBOT={PUMA}",
-            f"-DDYNGEN={dyngen_program}",
+            f"-DDYNGEN={sys.executable};-m;dyngen",
+            f"-DCMAKE_C_COMPILER={require_tool('gcc')}",
         ],
         capture_output=True,
         text=True,
     )
     assert configure.returncode == 0, configure.stdout + configure.stderr
-    compile_ = subprocess.run(["cmake", "--build", str(build)], capture_output=True, text=True)
+    compile_ = subprocess.run([cmake, "--build", str(build)], capture_output=True, text=True)
     assert compile_.returncode == 0, compile_.stdout + compile_.stderr
     run = subprocess.run([str(build / "controller")], capture_output=True, text=True)
     np.testing.assert_allclose(parse_tau(run.stdout), controller_tau(), rtol=1e-9, atol=1e-9)
     assert (build / "puma560.d").exists()
 
 
+@pytest.mark.slow
 def test_header_is_usable_from_cpp(tmp_path):
+    gcc, gxx = require_tool("gcc"), require_tool("g++")
     assert dyngen("generate", PUMA, "-o", tmp_path, "--target", "c", "--quiet").returncode == 0
     (tmp_path / "use.cpp").write_text(
         '#include "puma560_dynamics.h"\n#include <cstdio>\n'
@@ -160,12 +174,12 @@ def test_header_is_usable_from_cpp(tmp_path):
     )
     obj = tmp_path / "dyn.o"
     subprocess.run(
-        ["gcc", *STRICT_C_FLAGS, "-c", str(tmp_path / "puma560_dynamics.c"), "-o", str(obj)],
+        [gcc, *STRICT_C_FLAGS, "-c", str(tmp_path / "puma560_dynamics.c"), "-o", str(obj)],
         check=True,
     )
     build = subprocess.run(
         [
-            "g++",
+            gxx,
             "-std=c++11",
             "-Wall",
             "-Wextra",

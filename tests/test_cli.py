@@ -1,7 +1,8 @@
 """The command line: help, version, targets, prefix, output folder."""
 
+import pytest
 from click.testing import CliRunner
-from conftest import ROOT
+from conftest import ROOT, require_tool
 
 from dyngen import __version__
 from dyngen.cli import main
@@ -95,7 +96,9 @@ def test_info_lists_functions_and_base_parameters():
     assert "derivation time per stage" in text and "inverse_dynamics" in text
 
 
+@pytest.mark.slow
 def test_check_command_passes_and_fails(tmp_path, monkeypatch):
+    monkeypatch.setenv("CC", require_tool("gcc"))  # not whichever cc is first on PATH
     result = invoke("check", ROOT / "robots" / "stanford.yaml", "--states", "5")
     assert result.exit_code == 0 and "PASS" in result.output, result.output
     import dyngen.check
@@ -159,7 +162,8 @@ def test_file_system_errors_are_reported_not_crashes(tmp_path):
     assert result.exit_code == 1 and not (tmp_path / "out").exists()
 
 
-def test_check_skips_forward_dynamics_of_a_singular_robot(tmp_path):
+def test_check_skips_forward_dynamics_of_a_singular_robot(tmp_path, monkeypatch):
+    monkeypatch.setenv("CC", require_tool("gcc"))
     robot = tmp_path / "arm.yaml"
     robot.write_text(
         "name: arm\nlinks:\n  - {joint: revolute, a: 0.5, mass: 2, com: [-0.25, 0, 0],"

@@ -309,6 +309,7 @@ sys.stdout.write(render_latex(robot, closed) + "\\f" + render_markdown(robot, cl
 """
 
 
+@pytest.mark.slow
 def test_rendering_is_deterministic(parametric):
     """Twice in this process, and once in another with a different hash seed."""
     robot, closed = parametric

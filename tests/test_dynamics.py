@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from conftest import ROOT, assert_close, build, compilers, random_state
+from conftest import ROOT, assert_close, build, random_state
 
 from dyngen.reference import ReferenceRobot, random_robot_yaml
 
@@ -46,15 +46,22 @@ def compare_with_reference(dynamics, reference: ReferenceRobot, seed: int, what:
             assert_close(actual, expected, TOLERANCE[name], f"{what} {name}")
 
 
-def test_bundled_robot_matches_reference(robot_path, tmp_path):
-    c_code, numpy_module = build(robot_path, tmp_path)
+def test_bundled_robot_matches_reference(robot_path, bundled):
+    c_code, numpy_module = bundled(robot_path.stem)
     reference = ReferenceRobot.from_file(robot_path)
     compare_with_reference(c_code, reference, 1, f"{robot_path.stem} C")
     compare_with_reference(numpy_module, reference, 2, f"{robot_path.stem} NumPy")
 
 
 @pytest.mark.parametrize("convention", ["standard", "modified"])
-@pytest.mark.parametrize("seed, dof", [(11, 1), (12, 2), (13, 3), (14, 4), (15, 6)])
+@pytest.mark.parametrize(
+    "seed, dof",
+    [
+        (11, 1),
+        (12, 2),
+        *(pytest.param(*p, marks=pytest.mark.slow) for p in ((13, 3), (14, 4), (15, 6))),
+    ],
+)
 def test_random_robot_matches_reference(convention, seed, dof, tmp_path):
     rng = np.random.default_rng(seed)
     text = random_robot_yaml(rng, dof, convention)  # mixed revolute and prismatic joints
@@ -68,6 +75,7 @@ def test_random_robot_matches_reference(convention, seed, dof, tmp_path):
     )
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("method", ["recursive", "lagrange"])
 def test_each_route_matches_reference(method, tmp_path):
     """Both derivation routes, not only the per-function cheapest mix, produce correct code."""
@@ -79,18 +87,20 @@ def test_each_route_matches_reference(method, tmp_path):
     compare_with_reference(c_code, ReferenceRobot.from_yaml(text), 5, method)
 
 
-@pytest.mark.parametrize("compiler", [c for c in compilers() if c != "gcc"])
-def test_other_compiler(compiler, tmp_path):
+@pytest.mark.slow
+def test_other_compiler(tmp_path):
+    """clang as well as gcc: the same code, the same results."""
+    compiler = "clang"
     c_code, _ = build(ROOT / "robots" / "stanford.yaml", tmp_path, compiler)
     reference = ReferenceRobot.from_file(ROOT / "robots" / "stanford.yaml")
     compare_with_reference(c_code, reference, 3, compiler)
 
 
-def test_wrong_parameter_is_detected(tmp_path):
+def test_wrong_parameter_is_detected(bundled):
     """The comparison can fail: a reference with one mass changed by 1 % must not pass."""
-    path = ROOT / "robots" / "puma560.yaml"
-    c_code, _ = build(path, tmp_path)
-    text = path.read_text().replace("mass: 4.8", "mass: 4.848")
+    path = ROOT / "robots" / "planar2r.yaml"
+    c_code, _ = bundled("planar2r")
+    text = path.read_text().replace("mass: 5.0", "mass: 5.05", 1)
     assert text != path.read_text()
     with pytest.raises(AssertionError):
         compare_with_reference(c_code, ReferenceRobot.from_yaml(text), 4, "perturbed")

@@ -2,12 +2,19 @@
 
 from __future__ import annotations
 
-import shutil
 import subprocess
 from pathlib import Path
 
 import pytest
-from conftest import IN_CI, ROBOTS, ROOT, STRICT_C_FLAGS, compilers, run_generate
+from conftest import (
+    ROOT,
+    STRICT_C_FLAGS,
+    compilers,
+    require_sanitizers,
+    require_tool,
+    robot_params,
+    run_generate,
+)
 
 from dyngen.check import CORTEX_M4F_FLAGS, stack_usage
 from dyngen.load import load_robot
@@ -18,11 +25,7 @@ STACK_LIMIT = 2048  # bytes, per function, for the Panda (issue 7)
 
 
 def arm_gcc() -> str:
-    if shutil.which(ARM_GCC) is None:
-        if IN_CI:
-            raise RuntimeError(f"{ARM_GCC} is required in CI (.ci/run installs gcc-arm-none-eabi)")
-        pytest.skip(f"{ARM_GCC} not installed")
-    return ARM_GCC
+    return require_tool(ARM_GCC)
 
 
 def static_stack(su_file: Path) -> dict[str, int]:
@@ -33,7 +36,7 @@ def static_stack(su_file: Path) -> dict[str, int]:
 
 
 @pytest.mark.parametrize("precision", ["float", "double"])
-@pytest.mark.parametrize("robot", ROBOTS, ids=[p.stem for p in ROBOTS])
+@pytest.mark.parametrize("robot", robot_params())
 def test_cortex_m4f_build(robot, precision, tmp_path):
     compiler = arm_gcc()
     run_generate(robot, tmp_path, "--target", "c", "--precision", precision)
@@ -78,9 +81,13 @@ int main(void) {{
 
 
 @pytest.mark.parametrize("compiler", compilers())
-@pytest.mark.parametrize("robot", ["panda", "stanford", "cylindrical3"])
+@pytest.mark.parametrize(
+    "robot",
+    ["cylindrical3", *(pytest.param(r, marks=pytest.mark.slow) for r in ("panda", "stanford"))],
+)
 def test_sanitizers(robot, compiler, tmp_path):
     """Every function under AddressSanitizer and UndefinedBehaviorSanitizer, errors fatal."""
+    compiler = require_sanitizers(compiler)
     path = ROOT / "robots" / f"{robot}.yaml"
     run_generate(path, tmp_path, "--target", "c")
     dof = load_robot(path).robot.dof

@@ -215,6 +215,7 @@ def identified_a(arm):
 # (a) a log with qd and qdd
 
 
+@pytest.mark.slow
 def test_identified_model_predicts_the_true_robot(arm, identified_a):
     out, _ = identified_a
     module = load_module(
@@ -245,6 +246,7 @@ def _assert_far_better(nominal_error, error, noise) -> None:
     assert np.all(nominal_error > 3 * error), (nominal_error, error)
 
 
+@pytest.mark.slow
 def test_weighted_least_squares(arm):
     robot = load_robot(arm["robot_file"]).robot
     ordinary = identify(robot, arm["log_a"])
@@ -268,6 +270,7 @@ def test_weighted_least_squares(arm):
     assert np.max(np.abs(z)) < 5, z
 
 
+@pytest.mark.slow
 def test_cutoff_is_unused_with_measured_velocities(arm):
     robot = load_robot(arm["robot_file"]).robot
     result = identify(robot, arm["log_a"], cutoff=5.0)
@@ -281,6 +284,7 @@ def test_cutoff_is_unused_with_measured_velocities(arm):
 # (b) a log with t, q and tau only
 
 
+@pytest.mark.slow
 def test_derivatives_from_the_time_column(arm):
     robot = load_robot(arm["robot_file"]).robot
     log = parse_log(arm["log_b"].read_text(), robot, "log_b.csv")
@@ -299,6 +303,7 @@ def test_derivatives_from_the_time_column(arm):
     assert math.isclose(np.var(LowPass(500.0, 10.0)(noise)), 1 / k, rel_tol=0.05)
 
 
+@pytest.mark.slow
 def test_identified_from_time_column_predicts_the_true_robot(arm):
     out = arm["folder"] / "identified_b.yaml"
     result = _identify_cli(arm["robot_file"], arm["log_b"], "-o", out, "--quiet")
@@ -328,6 +333,7 @@ def test_identified_from_time_column_predicts_the_true_robot(arm):
 # (c) the identified file
 
 
+@pytest.mark.slow
 def test_identified_file_loads_and_reproduces_the_estimate(arm, identified_a):
     out, _ = identified_a
     text = out.read_text()
@@ -359,6 +365,7 @@ def test_identified_file_loads_and_reproduces_the_estimate(arm, identified_a):
     assert identification.warnings == []
 
 
+@pytest.mark.slow
 def test_non_physical_values_are_warned_where_the_loader_refuses_them(arm):
     robot = load_robot(arm["robot_file"]).robot
     model = identification_problem(robot)
@@ -386,6 +393,7 @@ def test_non_physical_values_are_warned_where_the_loader_refuses_them(arm):
     assert {w.line for w in warnings} <= refused_lines, (warnings, refused.value.diagnostics)
 
 
+@pytest.mark.slow
 def test_report_lists_estimates_condition_and_residuals(arm, identified_a):
     _, result = identified_a
     report = result.stdout

@@ -20,6 +20,7 @@ from conftest import (
     build,
     compile_shared,
     random_state,
+    require_tool,
     run_generate,
 )
 from test_dynamics import compare_with_reference
@@ -60,7 +61,7 @@ def compare_additions(impl, reference: ReferenceRobot, seed: int, what: str) -> 
 
 
 @pytest.mark.parametrize("convention", ["standard", "modified"])
-@pytest.mark.parametrize("seed, dof", [(21, 2), (22, 5)])
+@pytest.mark.parametrize("seed, dof", [(21, 2), pytest.param(22, 5, marks=pytest.mark.slow)])
 def test_motors_and_friction_match_reference(convention, seed, dof, tmp_path):
     path, text = random_full_robot(tmp_path, seed, dof, convention)
     c_code, numpy_module = build(path, tmp_path)
@@ -69,16 +70,18 @@ def test_motors_and_friction_match_reference(convention, seed, dof, tmp_path):
     compare_additions(numpy_module, reference, seed + 1, f"NumPy {convention}")
 
 
-def test_puma_with_published_motors_and_friction(tmp_path):
-    c_code, numpy_module = build(PUMA, tmp_path)
+@pytest.mark.slow
+def test_puma_with_published_motors_and_friction(bundled):
+    c_code, numpy_module = bundled("puma560")
     reference = ReferenceRobot.from_file(PUMA)
     compare_additions(numpy_module, reference, 31, "puma NumPy")
     assert np.any(reference.friction(np.ones(6)) != 0)  # the file does carry friction
     compare_additions(c_code, reference, 30, "puma C")
 
 
-def test_friction_at_rest_and_each_side(tmp_path):
-    c_code, _ = build(PUMA, tmp_path)
+@pytest.mark.slow
+def test_friction_at_rest_and_each_side(bundled):
+    c_code, _ = bundled("puma560")
     reference = ReferenceRobot.from_file(PUMA)
     for qd in (
         np.zeros(6),
@@ -90,6 +93,7 @@ def test_friction_at_rest_and_each_side(tmp_path):
     assert np.array_equal(c_code.friction(np.zeros(6)), np.zeros(6))
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("convention", ["standard", "modified"])
 def test_runtime_parameters(convention, tmp_path):
     """One build, two parameter vectors, two numeric robots."""
@@ -154,6 +158,7 @@ def simulate_energy(c_code, q0, seconds: float, dt: float):
     return np.array(energy)
 
 
+@pytest.mark.slow
 def test_energy_is_conserved_without_friction_and_dissipated_with_it(tmp_path):
     """RK4 (dt = 1 ms, 2 s) of a torque-free 3-DOF robot: with no friction T + U stays
     within 1e-6 of its scale; with friction it never rises (beyond 1e-9) and falls."""
@@ -180,8 +185,9 @@ def test_energy_is_conserved_without_friction_and_dissipated_with_it(tmp_path):
 FLOAT_FLAGS = ["-Wdouble-promotion", "-Wfloat-conversion", "-Wconversion"]
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("robot", ["panda", "puma560", "stanford"])
-def test_float_build(robot, tmp_path):
+def test_float_build(robot, tmp_path, bundled):
     """--precision float: compiles with promotion/conversion warnings as errors, and agrees
     with the double build to a relative 1e-4 of each quantity's scale (float ε ≈ 6e-8, times
     the growth through a few hundred operations)."""
@@ -193,7 +199,7 @@ def test_float_build(robot, tmp_path):
     lib = compile_shared(tmp_path / "f" / f"{robot}_dynamics.c", "gcc", tuple(FLOAT_FLAGS))
     dof = load_robot(path).robot.dof
     single = CDynamics(lib, robot, dof, real=ctypes.c_float)
-    double, _ = build(path, tmp_path / "d")
+    double, _ = bundled(robot)
     rng = np.random.default_rng(60)
     for _ in range(5):
         q, qd, qdd = (x.astype(np.float32).astype(np.float64) for x in random_state(rng, dof))
@@ -225,7 +231,7 @@ def test_float_literals_are_single_precision(tmp_path):
     run_generate(PUMA, tmp_path, "--target", "c", "--precision", "float")
     source = (tmp_path / "puma560_dynamics.c").read_text()
     cmd = [
-        "gcc",
+        require_tool("gcc"),
         *STRICT_C_FLAGS,
         *FLOAT_FLAGS,
         "-fsyntax-only",

@@ -113,7 +113,9 @@ def evaluate_as_printed(statements, angles, inputs):
     return out
 
 
-@pytest.mark.parametrize("robot", ["puma560", "panda", "stanford"])
+@pytest.mark.parametrize(
+    "robot", ["puma560", *(pytest.param(r, marks=pytest.mark.slow) for r in ("panda", "stanford"))]
+)
 def test_statements_compute_what_the_program_computes_bit_for_bit(robot):
     """Splitting, reordering and the p*1 rewrite change where values live, never a value."""
     unit = code_unit(load_robot(ROOT / "robots" / f"{robot}.yaml").robot, GenerateConfig())

@@ -5,28 +5,18 @@ from __future__ import annotations
 import numpy as np
 import pytest
 import yaml
-from conftest import ROBOTS, ROOT, assert_close, build, random_state
+from conftest import ROOT, assert_close, random_state, robot_names, robot_params
 
 from dyngen.derive import derive
 from dyngen.expr import evaluate
 from dyngen.load import load_robot
 
 
-@pytest.fixture(scope="module")
-def built(tmp_path_factory):
-    """Every bundled robot, generated and compiled once for this module."""
-    out = {}
-    for path in ROBOTS:
-        c_code, numpy_module = build(path, tmp_path_factory.mktemp(path.stem))
-        out[path.stem] = (c_code, numpy_module)
-    return out
-
-
-@pytest.mark.parametrize("name", [p.stem for p in ROBOTS])
-def test_structure(built, name):
+@pytest.mark.parametrize("name", robot_names())
+def test_structure(bundled, name):
     """B = Bᵀ ≻ 0; Ḃ − 2C skew-symmetric; c = C q̇; τ = B q̈ + C q̇ + G + τ_f; h = C q̇ + G + τ_f;
     T = ½ q̇ᵀ B q̇."""
-    c_code, _ = built[name]
+    c_code, _ = bundled(name)
     rng = np.random.default_rng(7)
     for _ in range(5):
         q, qd, qdd = random_state(rng, c_code.dof)
@@ -54,7 +44,7 @@ def test_structure(built, name):
         assert_close(c_code.kinetic_energy(q, qd), 0.5 * qd @ b @ qd, 1e-12, f"{name} T")
 
 
-@pytest.mark.parametrize("path", ROBOTS, ids=[p.stem for p in ROBOTS])
+@pytest.mark.parametrize("path", robot_params())
 def test_recursive_route_equals_lagrangian_route(path):
     robot = load_robot(path).robot
     recursive, lagrange = derive(robot, "recursive"), derive(robot, "lagrange")
@@ -76,7 +66,7 @@ def test_recursive_route_equals_lagrangian_route(path):
         assert_close(evaluate(flat(a), env), evaluate(flat(b), env), 1e-11, quantity)
 
 
-def test_planar_2r_closed_form(built):
+def test_planar_2r_closed_form(bundled):
     """Siciliano et al., Robotics (2009), eq. 7.82, with the link data of robots/planar2r.yaml."""
     data = yaml.safe_load((ROOT / "robots" / "planar2r.yaml").read_text())
     (l1, l2) = data["links"]
@@ -86,7 +76,7 @@ def test_planar_2r_closed_form(built):
     ell1, ell2 = a1 + float(l1["com"][0]), a2 + float(l2["com"][0])
     i1, i2 = float(l1["inertia"]["izz"]), float(l2["inertia"]["izz"])
     g = -float(data["gravity"][1])
-    c_code, numpy_module = built["planar2r"]
+    c_code, numpy_module = bundled("planar2r")
     rng = np.random.default_rng(0)
     for _ in range(10):
         q, qd, _qdd = random_state(rng, 2)

@@ -9,13 +9,13 @@ import sys
 
 import numpy as np
 import pytest
-from conftest import ROBOTS, ROOT
+from conftest import ROBOTS, ROOT, require_module
 
 from dyngen.load import load_robot, parse_robot
 from dyngen.reference import ReferenceRobot, random_robot_yaml
 from dyngen.show import Geometry, chain_geometry, parse_q, render, show
 
-pytest.importorskip("matplotlib")
+require_module("matplotlib")  # in the test extras: in CI its absence fails
 
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
 PUMA, PANDA, STANFORD = (ROOT / "robots" / f"{n}.yaml" for n in ("puma560", "panda", "stanford"))
@@ -182,6 +182,7 @@ def test_drawn_artists_match_the_geometry(tmp_path, path) -> None:
     assert robot.convention.value in ax.get_title()
 
 
+@pytest.mark.slow
 def test_labels_of_coincident_frames_merge_and_the_title_shows_q(tmp_path) -> None:
     robot = load_robot(PUMA).robot
     fig = render(robot, parse_q("0,-pi/4,pi/4,0,pi/4,0", 6), tmp_path / "puma.png")
@@ -255,6 +256,7 @@ def test_missing_matplotlib_is_a_clear_import_error(tmp_path, monkeypatch) -> No
     assert not (tmp_path / "robot.png").exists()
 
 
+@pytest.mark.slow
 def test_output_format_follows_the_suffix(tmp_path):
     from conftest import ROOT
 

@@ -4,10 +4,11 @@ from __future__ import annotations
 
 import ctypes
 import subprocess
+from pathlib import Path
 
 import numpy as np
 import pytest
-from conftest import ROOT, STRICT_C_FLAGS, compilers, run_generate
+from conftest import ROOT, STRICT_C_FLAGS, compilers, require_tool, run_generate
 
 MAX_ULP = 3  # measured: 2 (gcc and clang, double and float) over the ranges below
 
@@ -15,15 +16,18 @@ MAX_ULP = 3  # measured: 2 (gcc and clang, double and float) over the ranges bel
 def sincos_library(
     tmp_path, precision: str, compiler: str, arch: tuple[str, ...] = ("-march=native",)
 ):
+    """The generated sincos, compiled with ``compiler``. It is the same routine in every robot's
+    file (only its prefix differs), so it comes from the smallest: the planar 2R."""
+    compiler = require_tool(compiler)
     run_generate(
-        ROOT / "robots" / "panda.yaml", tmp_path, "--target", "c", "--precision", precision
+        ROOT / "robots" / "planar2r.yaml", tmp_path, "--target", "c", "--precision", precision
     )
     real = "double" if precision == "double" else "float"
     (tmp_path / "t.c").write_text(
-        '#include "panda_dynamics.c"\n'
-        f"void test_sincos(const {real} *x, {real} *s, {real} *c, int n) {{ panda_sincos(x, s, c, n); }}\n"
+        '#include "planar2r_dynamics.c"\n'
+        f"void test_sincos(const {real} *x, {real} *s, {real} *c, int n) {{ planar2r_sincos(x, s, c, n); }}\n"
     )
-    lib = tmp_path / f"sincos_{precision}_{compiler}.so"
+    lib = tmp_path / f"sincos_{precision}_{Path(compiler).name}.so"
     cmd = [
         compiler,
         *STRICT_C_FLAGS,
@@ -111,19 +115,23 @@ def test_inline_sincos_lane_does_not_depend_on_its_neighbours(precision, tmp_pat
         np.testing.assert_array_equal(c_h[:-1], c)
 
 
-def test_nan_propagates_through_generated_functions(tmp_path):
-    from dyngen.check import CDynamics, compile_shared
-
-    run_generate(ROOT / "robots" / "panda.yaml", tmp_path, "--target", "c")
-    code = CDynamics(compile_shared(tmp_path / "panda_dynamics.c", "gcc"), "panda", 7)
+@pytest.mark.slow
+def test_nan_propagates_through_generated_functions(bundled):
+    code, _ = bundled("panda")
     q = np.full(7, 0.3)
     q[2] = np.nan
     assert np.isnan(code.gravity(q)).any() and np.isnan(code.mass_matrix(q)).any()
 
 
 @pytest.mark.parametrize("compiler", compilers())
-@pytest.mark.parametrize("robot", ["planar2r", "scara", "stanford", "panda"])
-def test_libm_trigonometry_builds_and_agrees(robot, compiler, tmp_path):
+@pytest.mark.parametrize(
+    "robot",
+    [
+        "planar2r",
+        *(pytest.param(r, marks=pytest.mark.slow) for r in ("scara", "stanford", "panda")),
+    ],
+)
+def test_libm_trigonometry_builds_and_agrees(robot, compiler, tmp_path, bundled):
     """--trig libm compiles under the strict flags (only the sines and cosines a function reads
     are computed, so no array is set but unused) and gives the inline build's values."""
     from conftest import build, random_state
@@ -131,7 +139,10 @@ def test_libm_trigonometry_builds_and_agrees(robot, compiler, tmp_path):
     libm, _ = build(
         ROOT / "robots" / f"{robot}.yaml", tmp_path / "libm", compiler, "--trig", "libm"
     )
-    inline, _ = build(ROOT / "robots" / f"{robot}.yaml", tmp_path / "inline", compiler)
+    if compiler == "gcc":
+        inline, _ = bundled(robot)
+    else:
+        inline, _ = build(ROOT / "robots" / f"{robot}.yaml", tmp_path / "inline", compiler)
     rng = np.random.default_rng(3)
     for _ in range(3):
         q, qd, qdd = random_state(rng, libm.dof)

@@ -10,7 +10,7 @@
 # expect: 23:5 links[6] expected a mapping (one link: joint, DH row and inertial data), got a list of 9
 # expect: 23:5 links[7] expected a mapping (one link: joint, DH row and inertial data), got a list of 9
 # expect: 23:5 links[8] expected a mapping (one link: joint, DH row and inertial data), got a list of 9
-# max-seconds: 5
+# max-cpu-seconds: 5
 name: arm
 lol:
   - &a [lol, lol, lol, lol, lol, lol, lol, lol, lol]
