@@ -17,6 +17,7 @@ from dyngen.reference import ReferenceRobot
 
 PUMA = ROOT / "robots" / "puma560.yaml"
 PANDA = ROOT / "robots" / "panda.yaml"
+PLANAR = ROOT / "robots" / "planar2r.yaml"
 
 
 def dyngen(
@@ -38,7 +39,7 @@ def tree(folder: Path) -> dict[str, bytes]:
 @pytest.mark.parametrize(
     "robot",
     [
-        pytest.param(ROOT / "robots" / "planar2r.yaml", id="planar2r"),
+        pytest.param(PLANAR, id="planar2r"),
         *(pytest.param(p, id=p.stem, marks=pytest.mark.slow) for p in (PANDA, PUMA)),
     ],
 )
@@ -74,13 +75,13 @@ def test_check_reports_stale_files_and_writes_nothing(tmp_path):
 
 def test_depfile_lists_every_output(tmp_path):
     out = tmp_path / "gen dir"  # a space, escaped for make
-    result = dyngen("generate", PUMA, "-o", out, "--depfile", tmp_path / "robot.d", "--quiet")
+    result = dyngen("generate", PLANAR, "-o", out, "--depfile", tmp_path / "robot.d", "--quiet")
     assert result.returncode == 0, result.stderr
     rule = (tmp_path / "robot.d").read_text().splitlines()[0]
     targets, deps = rule.split(": ")
     names = sorted(p.name for p in out.iterdir())
     assert [t.rsplit("/", 1)[-1] for t in targets.split(" ") if t.endswith(tuple(names))] == names
-    assert "gen\\ dir/" in targets and deps == str(PUMA)
+    assert "gen\\ dir/" in targets and deps == str(PLANAR)
 
 
 def controller_tau() -> np.ndarray:
