@@ -343,7 +343,7 @@ def substitute(outputs: Sequence[Expr], mapping: Mapping[Expr, Operand]) -> list
         return []
     g = outputs[0].graph
     new: dict[int, Expr] = {}
-    build = {
+    build: dict[str, Callable[..., Expr]] = {
         NEG: lambda a: g.neg(a),
         ADD: g.add,
         SUB: g.sub,

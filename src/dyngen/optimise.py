@@ -136,7 +136,7 @@ class Program:
         statements: list[Assign | Store] = [*assigns, *stores]
         reads = [_operands(s.term, []) for s in statements]
         ranks = [list(range(len(statements)))]
-        tie_breaks = (
+        tie_breaks: tuple[tuple[bool, bool, bool], ...] = (
             (False, False, False),
             (False, True, False),
             (True, False, False),

@@ -86,7 +86,7 @@ def unit_warnings(
                 )
         com = [_number(c) for c in link.com]
         if all(c is not None for c in com):
-            norm = math.sqrt(sum(c * c for c in com))  # type: ignore[operator]
+            norm = math.sqrt(sum(float(c) ** 2 for c in com if c is not None))
             limit = max(COM_SIZE_FACTOR * size, COM_FLOOR)
             if norm > limit:
                 warn(

@@ -58,13 +58,14 @@ def frame_kinematics(robot: Robot, sym: Symbols, names: list[str]) -> list[Frame
         else:
             frame = extra[name]
             link = frame.link
-            attached: Transform = (frame.rotation, frame.translation)  # type: ignore[assignment]
+            attached: Transform = (frame.rotation, frame.translation)
             pose = attached if link < 0 else compose(links[link], attached)
         rot, p = pose
         columns: list[tuple[Expr | float, ...]] = [(0.0,) * 6 for _ in range(robot.dof)]
         j = link
         while j >= 0:
-            z = tuple(joints[j][0][r][2] for r in range(3))
+            rot_j = joints[j][0]
+            z: Vec3 = (rot_j[0][2], rot_j[1][2], rot_j[2][2])
             if bodies[j].joint is JointType.REVOLUTE:
                 v, w = cross(z, vsub(p, joints[j][1])), z
             else:
