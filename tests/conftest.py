@@ -251,5 +251,7 @@ def optional_module(name: str, package: str):
         return importlib.import_module(name)
     except ImportError:
         if IN_CI:
-            raise RuntimeError(f"{name} is required in CI (pip install '.[test]' installs {package})") from None
+            raise RuntimeError(
+                f"{name} is required in CI (pip install '.[test]' installs {package})"
+            ) from None
         pytest.skip(f"{name} not installed (pip install {package})")
