@@ -1996,8 +1996,9 @@ def test_random_trees_are_valid_and_physical() -> None:
 def pinocchio_bench(robots: bool = True):
     """(bench/reference_vs_pinocchio.py, example-robot-data's robots/ folder or None),
     or a skip naming the packages it needs."""
-    pytest.importorskip("pinocchio", reason="needs Pinocchio: pip install pin")
-    from conftest import load_module
+    from conftest import load_module, missing, require_module
+
+    require_module("pinocchio", "pin")
 
     bench = load_module(
         Path(__file__).resolve().parent.parent / "bench" / "reference_vs_pinocchio.py"
@@ -2005,7 +2006,7 @@ def pinocchio_bench(robots: bool = True):
     try:
         return bench, bench.robots_dir() if robots else None
     except SystemExit:
-        pytest.skip("needs public URDFs: pip install example-robot-data")
+        missing("public URDFs not installed: pip install example-robot-data")
 
 
 @pytest.mark.parametrize(

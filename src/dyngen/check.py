@@ -59,7 +59,14 @@ TOLERANCES = {
     # Y pi and Yb beta against the reference's tau: as tau, from 4th-order differences
     "regressor": 1e-7,
     "base_regressor": 1e-7,
+    # the tip frame's kinematics: pose and Jacobians exact to rounding in the reference
+    # (complex step), J̇ q̇ from its 4th-order differences
+    "pose": 1e-12,
+    "jacobian": 1e-10,
+    "jacobian_local": 1e-10,
+    "jacobian_dot_qd": 1e-7,
 }
+FRAME_FUNCTIONS = ("pose", "jacobian", "jacobian_local", "jacobian_dot_qd")
 
 
 class CompileError(RuntimeError):
@@ -284,7 +291,15 @@ def check_robot(
             else ReferenceRobot.from_yaml(reference_text)
         )
         rng = np.random.default_rng(seed)
-        present = {name for name in TOLERANCES if hasattr(code.lib, f"{code.prefix}_{name}")}
+        from .pipeline import frame_symbol
+
+        tip = robot.link_name(len(robot.links) - 1)
+        suffix = {name: f"_{frame_symbol(tip)}" for name in FRAME_FUNCTIONS}
+        present = {
+            name
+            for name in TOLERANCES
+            if hasattr(code.lib, f"{code.prefix}_{name}{suffix.get(name, '')}")
+        }
         if base_values is None:
             present.discard("base_regressor")
         errors = {name: 0.0 for name in TOLERANCES if name in present}
@@ -325,4 +340,15 @@ def check_robot(
                 record("base_regressor", code.base_regressor(q, qd, qdd, len(beta)) @ beta, tau)
             record("kinetic_energy", code.kinetic_energy(q, qd), reference.kinetic_energy(q, qd))
             record("potential_energy", code.potential_energy(q), reference.potential_energy(q))
+            n = robot.dof
+            frame = {
+                "pose": ([q], (4, 4), lambda: reference.frame_pose(tip, q)),
+                "jacobian": ([q], (6, n), lambda: reference.frame_jacobian(tip, q)),
+                "jacobian_local": ([q], (6, n), lambda: reference.frame_jacobian_local(tip, q)),
+                "jacobian_dot_qd": ([q, qd], (6,), lambda: reference.frame_jdot_qd(tip, q, qd)),
+            }
+            for name, (inputs, shape, expected) in frame.items():
+                if name in present:
+                    (value,) = code.call(name + suffix[name], inputs, [shape])
+                    record(name, value, expected())
         return CheckResult(errors, compiler, states)
