@@ -602,7 +602,4 @@ def test_show_geometry_of_a_tree_with_mimic_joints():
     np.testing.assert_allclose(origins[1:], g.frames[:, :3, 3], atol=1e-15)
     for i, (k, m, o) in enumerate(robot.coordinates):
         assert g.q[i] == pytest.approx(m * q[k] + o, abs=1e-15)
-    pytest.importorskip(
-        "matplotlib", reason="the picture needs matplotlib (pip install 'dyngen[show]')"
-    )
     draw(g)  # the picture itself can be drawn

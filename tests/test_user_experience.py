@@ -134,7 +134,6 @@ def test_interrupt_while_writing_leaves_nothing_behind(tmp_path, signame, status
     [("arm.jpg", b"\xff\xd8\xff"), ("arm.JPEG", b"\xff\xd8\xff"), ("arm.png", b"\x89PNG")],
 )
 def test_show_writes_the_format_the_suffix_names(tmp_path, name, magic):
-    pytest.importorskip("matplotlib", reason="dyngen show needs matplotlib (pip install .)")
     result = invoke("show", PLANAR, "-o", tmp_path / name)
     assert result.exit_code == 0, result.output
     assert (tmp_path / name).read_bytes().startswith(magic)
@@ -288,18 +287,18 @@ def test_info_json_gives_numbers_full_inertia_and_names(tmp_path):
 def _undefined_libm_symbols(source, tmp_path) -> set[str]:
     """The libm functions an object file needs, by nm: compiled at -O0 -fno-builtin so that
     every call written in the C stays a call."""
-    import shutil
     import subprocess
+
+    from conftest import require_tool
 
     from dyngen.emit import _LIBM
 
-    if not (shutil.which("gcc") and shutil.which("nm")):
-        pytest.skip("needs gcc and nm (binutils)")
+    gcc, nm = require_tool("gcc"), require_tool("nm", "binutils")
     obj = tmp_path / "unit.o"
     subprocess.run(
-        ["gcc", "-std=c99", "-O0", "-fno-builtin", "-c", str(source), "-o", str(obj)], check=True
+        [gcc, "-std=c99", "-O0", "-fno-builtin", "-c", str(source), "-o", str(obj)], check=True
     )
-    nm = subprocess.run(["nm", "-u", str(obj)], capture_output=True, text=True, check=True)
+    nm = subprocess.run([nm, "-u", str(obj)], capture_output=True, text=True, check=True)
     names = {line.split()[-1] for line in nm.stdout.splitlines() if line.strip()}
     return names & {n + s for n in _LIBM for s in ("", "f")}
 

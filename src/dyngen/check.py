@@ -342,13 +342,13 @@ def check_robot(
             record("potential_energy", code.potential_energy(q), reference.potential_energy(q))
             n = robot.dof
             frame = {
-                "pose": ([q], (4, 4), lambda: reference.frame_pose(tip, q)),
-                "jacobian": ([q], (6, n), lambda: reference.frame_jacobian(tip, q)),
-                "jacobian_local": ([q], (6, n), lambda: reference.frame_jacobian_local(tip, q)),
-                "jacobian_dot_qd": ([q, qd], (6,), lambda: reference.frame_jdot_qd(tip, q, qd)),
+                "pose": ([q], (4, 4), reference.frame_pose, (tip, q)),
+                "jacobian": ([q], (6, n), reference.frame_jacobian, (tip, q)),
+                "jacobian_local": ([q], (6, n), reference.frame_jacobian_local, (tip, q)),
+                "jacobian_dot_qd": ([q, qd], (6,), reference.frame_jdot_qd, (tip, q, qd)),
             }
-            for name, (inputs, shape, expected) in frame.items():
+            for name, (inputs, shape, expected, args) in frame.items():
                 if name in present:
                     (value,) = code.call(name + suffix[name], inputs, [shape])
-                    record(name, value, expected())
+                    record(name, value, expected(*args))
         return CheckResult(errors, compiler, states)
