@@ -147,3 +147,14 @@ def test_regressor_and_base_regressor_on_a_tree(tmp_path):
         assert_close(
             module.base_regressor(q, qd, qdd) @ module.BASE_PARAMETERS, tau, 1e-7, "Yb beta"
         )
+
+
+def test_joint_names_and_index_macros(tmp_path):
+    """The header's <NAME>_JOINT_<JOINT> macros and the module's JOINT_NAMES give each URDF
+    joint's index in the joint-space arrays, in the model's numbering."""
+    robot, _, module = generated("panda", (), tmp_path)
+    assert module.JOINT_NAMES == robot.joint_names
+    header = (tmp_path / "robot_dynamics.h").read_text()
+    for k, name in enumerate(robot.joint_names):
+        assert f"#define ROBOT_JOINT_{name.upper()} {k}  /* {name} */" in header
+    assert robot.joint_names[-1] == "panda_finger_joint1"  # its mimic is no coordinate

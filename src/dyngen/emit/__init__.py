@@ -94,6 +94,22 @@ def output_size(prefix: str, kind: str) -> str:
     }.get(kind, f"{p}_DOF")
 
 
+def joint_macros(robot: Robot) -> list[tuple[str, str]]:
+    """(joint name, its C macro suffix) per degree of freedom: upper case, other characters
+    than letters and digits as '_', a clash between two joints broken by the index."""
+    out: list[tuple[str, str]] = []
+    seen: set[str] = set()
+    for k, name in enumerate(robot.joint_names):
+        macro = "".join(c.upper() if c.isascii() and c.isalnum() else "_" for c in name)
+        if not macro or macro[0].isdigit():
+            macro = f"_{macro}"
+        if macro in seen:
+            macro = f"{macro}_{k}"
+        seen.add(macro)
+        out.append((name, macro))
+    return out
+
+
 def output_shape(spec: Function, dof: int, standard: int, base: int) -> str:
     """The NumPy shape of one state's output, as Python source (a pair stacks as (2 N, N))."""
     if spec.kind == SCALAR:
@@ -158,6 +174,7 @@ def render(target: Target, unit: CodeUnit) -> dict[str, str]:
         "real": unit.precision,
         "parameters": unit.robot.parameters,
         "c_signature": lambda f: c_signature(unit.prefix, unit.precision, f),
+        "joint_macros": joint_macros(unit.robot),
         "output_shape": lambda spec: output_shape(
             spec, unit.robot.dof, len(unit.standard), unit.base.count if unit.base else 0
         ),
