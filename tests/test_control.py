@@ -210,3 +210,27 @@ def test_numpy_module_has_the_same_functions_batched(tmp_path):
             1e-12,
             "Jdot",
         )
+
+
+def test_named_frame_on_a_dh_robot(tmp_path):
+    """A robot file's ``frames:`` entry on a DH link: pose and Jacobian as the reference has them."""
+    from conftest import compile_shared, run_generate
+
+    from dyngen.check import CDynamics
+
+    text = (ROOT / "robots" / "puma560.yaml").read_text() + (
+        "\nframes:\n  tool: {parent: link6, xyz: [0.01, -0.02, 0.15], rpy: [0.1, pi/2, -0.3]}\n"
+    )
+    path = tmp_path / "puma560.yaml"
+    path.write_text(text)
+    run_generate(path, tmp_path, "-t", "c", "--frames", "tool,link3")
+    lib = CDynamics(compile_shared(tmp_path / "puma560_dynamics.c"), "puma560", 6)
+    reference = ReferenceRobot.from_file(path)
+    for q, qd, _ in states(6):
+        for name in ("tool", "link3"):
+            (pose,) = lib.call(f"pose_{name}", [q], [(4, 4)])
+            assert_close(pose, reference.frame_pose(name, q), 1e-13, f"pose {name}")
+            (jac,) = lib.call(f"jacobian_{name}", [q], [(6, 6)])
+            assert_close(jac, reference.frame_jacobian(name, q), 1e-12, f"J {name}")
+            (acc,) = lib.call(f"jacobian_dot_qd_{name}", [q, qd], [(6,)])
+            assert_close(acc, reference.frame_jdot_qd(name, q, qd), 1e-8, f"Jdot qd {name}")

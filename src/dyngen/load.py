@@ -13,9 +13,10 @@ import difflib
 import keyword
 import math
 import re
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from fractions import Fraction
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import yaml
 
@@ -23,6 +24,7 @@ from .errors import Collector, Diagnostic, InputError
 from .model import (
     Angle,
     Convention,
+    Frame,
     Friction,
     JointType,
     Limits,
@@ -43,6 +45,9 @@ from .quantity import (
     parse_quantity,
     snap_angle,
 )
+
+if TYPE_CHECKING:
+    from .assemble import FrameRecord
 
 MAX_FILE_BYTES = 1 << 20
 MAX_NODES = 100_000  # node visits, aliases counted each time: refuses alias "bombs"
@@ -408,7 +413,7 @@ class _Reader:
             gravity = self.vector3(entries["gravity"], "gravity", "the gravity vector (m/s^2)")
         if self._is_frame_form(entries.get("links"), entries.get("convention"), convention):
             return self._frame_robot(entries, name, gravity, file)
-        for key in ("tip", "lock", "frames", "base"):
+        for key in ("tip", "lock", "base"):
             if key in entries:
                 self.error(
                     entries[key],
@@ -426,9 +431,14 @@ class _Reader:
         links = self._links(entries.get("links"))
         if name is None or convention is None or gravity is None or links is None:
             return None
+        records, frames_ok = self._frame_records(entries)
         robot = Robot(
             name, convention, gravity, tuple(links), tuple(self.parameters.values()), file
         )
+        frames = self._dh_frames(robot, records)
+        if frames is None or not frames_ok:
+            return None
+        robot = replace(robot, frames=frames)
         self._check_downstream_mass(robot, entries["links"])
         for parameter in robot.parameters:
             if parameter.name not in self.used_parameters:
@@ -910,8 +920,91 @@ class _Reader:
                     acceleration = q.value
         return Limits(lower, upper, velocity, acceleration)
 
+    def _dh_frames(self, robot: Robot, records: list[FrameRecord]) -> tuple[Frame, ...] | None:
+        """Named frames of a DH robot, on link frames ``link1``… (or ``base``)."""
+        from .assemble import rpy_matrix
+
+        links = {robot.link_name(i): i for i in range(len(robot.links))} | {"base": -1}
+        frames = []
+        ok = True
+        for record in records:
+            line, column, path = record.where
+            if record.parent not in links:
+                close = difflib.get_close_matches(record.parent, tuple(links), n=1, cutoff=0.6)
+                hint = f"; did you mean '{close[0]}'?" if close else f" (links: {', '.join(links)})"
+                self.diag.error(
+                    line, column, f"{path}.parent", f"no link named {record.parent!r}{hint}"
+                )
+                ok = False
+                continue
+            if record.name in links or any(f.name == record.name for f in frames):
+                self.diag.error(
+                    line, column, path, f"a link or frame is already called {record.name!r}"
+                )
+                ok = False
+                continue
+            frames.append(
+                Frame(record.name, links[record.parent], record.xyz, rpy_matrix(record.rpy))  # type: ignore[arg-type]
+            )
+        return tuple(frames) if ok else None
+
+    def _frame_records(self, entries: dict[str, yaml.Node]) -> tuple[list[FrameRecord], bool]:
+        """The ``frames:`` block: named frames {parent, xyz, rpy} rigidly attached to a link."""
+        from .assemble import FrameRecord
+
+        frames: list[FrameRecord] = []
+        if "frames" not in entries:
+            return frames, True
+        ok = True
+        node = entries["frames"]
+        if not (self._visit(node, "frames") and isinstance(node, yaml.MappingNode)):
+            self.error(
+                node,
+                "frames",
+                f"expected a mapping of frame names to {{parent, xyz, rpy}}, got {_describe(node)}",
+            )
+            return frames, False
+        zero = Quantity(0.0, Fraction(0))
+        for key_node, value_node in node.value:
+            fname = str(key_node.value)
+            path = f"frames.{fname}"
+            fe = self.mapping(
+                value_node,
+                path,
+                ("parent", "xyz", "rpy"),
+                ("parent",),
+                "a frame: {parent, xyz, rpy}",
+            )
+            if fe is None or "parent" not in fe:
+                ok = False
+                continue
+            parent = self._text(fe["parent"], f"{path}.parent", "a link name")
+            xyz = (
+                self._numbers(fe["xyz"], f"{path}.xyz", 3, "x, y, z in m")
+                if "xyz" in fe
+                else [zero] * 3
+            )
+            rpy = (
+                self._numbers(fe["rpy"], f"{path}.rpy", 3, "roll, pitch, yaw in rad")
+                if "rpy" in fe
+                else [zero] * 3
+            )
+            if parent is None or xyz is None or rpy is None:
+                ok = False
+                continue
+            frames.append(
+                FrameRecord(
+                    fname,
+                    parent,
+                    (*_where(key_node), path),
+                    tuple(q.value for q in xyz),
+                    tuple(rpy),
+                )  # type: ignore[arg-type]
+            )
+        return frames, ok
+
     def _frame_robot(self, entries: dict[str, yaml.Node], name, gravity, file: str) -> Robot | None:
-        from .assemble import FrameRecord, LinkRecord, Options, assemble
+        from .assemble import LinkRecord, Options, assemble
 
         links_node = entries.get("links")
         if links_node is None or not self._visit(links_node, "links"):
@@ -969,55 +1062,8 @@ class _Reader:
         for joint, value in self.cli_lock.items():
             lock[joint] = value
             lock_where[joint] = (1, 1, "--lock")
-        frames = []
-        if "frames" in entries:
-            node = entries["frames"]
-            if self._visit(node, "frames") and isinstance(node, yaml.MappingNode):
-                for key_node, value_node in node.value:
-                    fname = str(key_node.value)
-                    path = f"frames.{fname}"
-                    fe = self.mapping(
-                        value_node,
-                        path,
-                        ("parent", "xyz", "rpy"),
-                        ("parent",),
-                        "a frame: {parent, xyz, rpy}",
-                    )
-                    if fe is None or "parent" not in fe:
-                        ok = False
-                        continue
-                    parent = self._text(fe["parent"], f"{path}.parent", "a link name")
-                    origin = self._origin(value_node, path) if False else None
-                    zero = Quantity(0.0, Fraction(0))
-                    xyz = (
-                        self._numbers(fe["xyz"], f"{path}.xyz", 3, "x, y, z in m")
-                        if "xyz" in fe
-                        else [zero] * 3
-                    )
-                    rpy = (
-                        self._numbers(fe["rpy"], f"{path}.rpy", 3, "roll, pitch, yaw in rad")
-                        if "rpy" in fe
-                        else [zero] * 3
-                    )
-                    del origin
-                    if parent is None or xyz is None or rpy is None:
-                        ok = False
-                        continue
-                    frames.append(
-                        FrameRecord(
-                            fname,
-                            parent,
-                            (*_where(key_node), path),
-                            tuple(q.value for q in xyz),
-                            tuple(rpy),
-                        )
-                    )  # type: ignore[arg-type]
-            else:
-                self.error(
-                    node,
-                    "frames",
-                    f"expected a mapping of frame names to {{parent, xyz, rpy}}, got {_describe(node)}",
-                )
+        frames, frames_ok = self._frame_records(entries)
+        ok = ok and frames_ok
         if len(joint_records) < len(links_node.value):
             return None  # an entry without joint type or names: structure checks would mislead
         options = Options(tip, lock, tip_where, lock_where)
