@@ -12,6 +12,7 @@ import os
 import shutil
 import subprocess
 import tempfile
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -341,7 +342,7 @@ def check_robot(
             record("kinetic_energy", code.kinetic_energy(q, qd), reference.kinetic_energy(q, qd))
             record("potential_energy", code.potential_energy(q), reference.potential_energy(q))
             n = robot.dof
-            frame = {
+            frame: dict[str, tuple[list, tuple[int, ...], Callable[..., object], tuple]] = {
                 "pose": ([q], (4, 4), reference.frame_pose, (tip, q)),
                 "jacobian": ([q], (6, n), reference.frame_jacobian, (tip, q)),
                 "jacobian_local": ([q], (6, n), reference.frame_jacobian_local, (tip, q)),
