@@ -398,7 +398,7 @@ def christoffel_matrix(
         )
         h_j = (vsub(rate_s[0], cross_l[0]), vsub(rate_s[1], cross_l[1]))
         # carried down at once, so that a link's 18 seed values never wait for the others
-        # (Panda C, gcc 12: 2233 -> 2174 instructions per call)
+        # (measured: bench/results/design.md)
         chains(j, f_j, _apply(composite, s), h_j)
         p = body.parent
         if p >= 0:
