@@ -1,0 +1,155 @@
+"""``dyngen identify`` as one function: read, estimate, complete, render."""
+
+from __future__ import annotations
+
+import sys
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import Diagnostic, InputError
+from ..model import Robot
+from ..pipeline import IdentificationModel
+from .consistency import clamp_joint_parameters, consistent_parameters
+from .estimation import Estimate, NotExcitedError, estimate
+from .filtering import DEFAULT_CUTOFF, FILTER_ORDER, LowPass, derivatives, edge_samples
+from .log import read_log
+from .report import format_report
+from .writing import identified_robot_yaml, physical_warnings
+
+
+@dataclass(frozen=True)
+class Identification:
+    """What ``dyngen identify`` produced: the report, the identified file, its warnings."""
+
+    model: IdentificationModel
+    estimate: Estimate
+    pi_star: np.ndarray
+    yaml: str
+    report: str
+    warnings: list[Diagnostic]
+
+
+def identify(
+    robot: Robot,
+    log_path: str | Path,
+    output_name: str = "<identified>",
+    cutoff: float | None = None,
+    weighted: bool = False,
+    show_progress: bool = False,
+    log_name: str | None = None,
+) -> Identification:
+    """Read the log, estimate, complete and render; raises :class:`InputError` (nothing written).
+
+    ``show_progress``: a progress bar on stderr while the regressor is evaluated.
+    """
+    from ..pipeline import identification_problem
+
+    log_display = log_name or str(log_path)
+    if Path(output_name).resolve() == Path(log_path).resolve():
+        raise InputError(
+            [
+                Diagnostic(
+                    log_display, 1, 1, "", "the output would overwrite the log; choose another -o"
+                )
+            ]
+        )
+    log = read_log(log_path, robot, log_display)
+    try:
+        model = identification_problem(robot)
+    except ValueError as exc:
+        raise InputError([Diagnostic(robot.source, 1, 1, "parameters", str(exc))]) from exc
+    warnings: list[Diagnostic] = []
+    low_pass = None
+    if log.has_time:
+        frequency = DEFAULT_CUTOFF if cutoff is None else cutoff
+        q, qd, qdd, tau = derivatives(log, frequency, model.base.count)
+        rate = log.rate or 0.0
+        low_pass = LowPass(rate, frequency)
+        setup = (
+            f"log: {log.samples} samples at {rate:.6g} Hz; q and tau low-pass filtered at "
+            f"{frequency:g} Hz (Butterworth order {FILTER_ORDER}, zero phase), qd and qdd by\n"
+            f"central differences, the regressor filtered alike; {edge_samples(rate, frequency)} "
+            "samples dropped at each end (distorted by the filter)"
+        )
+        how = f"q, tau and the regressor low-pass filtered at {frequency:g} Hz"
+    else:
+        if cutoff is not None:
+            warnings.append(
+                Diagnostic(
+                    log.source,
+                    log.header_line,
+                    1,
+                    "",
+                    "--cutoff is not used: the log gives qd and qdd, which are taken as they are",
+                    "warning",
+                )
+            )
+        q, qd, qdd, tau = derivatives(log, DEFAULT_CUTOFF, model.base.count)
+        setup = f"log: {log.samples} samples with measured qd and qdd"
+        how = "measured qd and qdd"
+    try:
+        with _progress(show_progress, q.shape[0]) as progress:
+            result = estimate(model, q, qd, qdd, tau, weighted, progress, low_pass)
+    except NotExcitedError as exc:
+        raise InputError([Diagnostic(log.source, log.header_line, 1, "", str(exc))]) from exc
+    pi_star = consistent_parameters(model, result.beta)
+    pi_star, clamped = clamp_joint_parameters(model, pi_star)
+    mode = "weighted" if weighted else "ordinary"
+    note = f"{mode} least squares over {result.samples} samples; {how}."
+    text = identified_robot_yaml(robot, model, pi_star, Path(log_display).name, note)
+    warnings += physical_warnings(robot, model, pi_star, output_name, text, result.std)
+    if clamped:
+        names = ", ".join(f"{model.standard_names[k]} = {v:.3g}" for k, v in clamped)
+        warnings.append(
+            Diagnostic(
+                output_name,
+                1,
+                1,
+                "",
+                f"negative estimates written as 0 (friction and rotor inertia "
+                f"cannot be negative; the motion barely excites them): {names}",
+                "warning",
+            )
+        )
+    report = format_report(model, result, log_display, setup)
+    return Identification(model, result, pi_star, text, report, warnings)
+
+
+@contextmanager
+def _progress(enabled: bool, length: int) -> Iterator[Callable[[int], object] | None]:
+    if not enabled:
+        yield None
+        return
+    import click
+
+    with click.progressbar(length=length, label="evaluating the regressor", file=sys.stderr) as bar:
+        yield bar.update
+
+
+def write_identified(output: str | Path, text: str) -> bool:
+    """Write ``text`` to ``output`` atomically (temporary file + os.replace): all or nothing.
+
+    Returns False when the file already had this content (it is then not rewritten).
+    """
+    from ..files import write_outputs
+
+    output = Path(output)
+    parent = output.parent if str(output.parent) else Path(".")
+    try:
+        return bool(write_outputs(parent, {output.name: text}))
+    except OSError as exc:
+        raise InputError(
+            [
+                Diagnostic(
+                    str(output),
+                    1,
+                    1,
+                    "",
+                    f"cannot write the identified file: {exc.strerror or exc}",
+                )
+            ]
+        ) from exc

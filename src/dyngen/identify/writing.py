@@ -1,0 +1,248 @@
+"""The identified robot file: π* → YAML text, and the warnings for what no physical body has."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from fractions import Fraction
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import Diagnostic
+from ..model import Parameter, Robot, default_value
+from ..pipeline import IdentificationModel
+from ..quantity import MAX_MAGNITUDE, Quantity, snap_angle
+from .consistency import link_values
+
+ROUND_OFF = 1e-20  # |x| below this is written as 0 (no robot quantity is that small in SI)
+
+
+def _number(x: float) -> str:
+    """``repr`` of a float, which reads back to the same float; round-off residues as 0.
+
+    (The loader also refuses exponents beyond ±30, which such residues can reach.)
+    """
+    x = float(x)
+    if abs(x) < ROUND_OFF:
+        return "0.0"
+    return repr(x)
+
+
+def _pi_text(multiple: Fraction) -> str:
+    if multiple == 0:
+        return "0"
+    sign = "-" if multiple < 0 else ""
+    num, den = abs(multiple.numerator), multiple.denominator
+    text = "pi" if num == 1 else f"{num}*pi"
+    return f"{sign}{text}" if den == 1 else f"{sign}{text}/{den}"
+
+
+def _angle(x: Quantity | Parameter) -> str:
+    q = Quantity(x.default) if isinstance(x, Parameter) else x
+    q = snap_angle(q)
+    if q.pi_multiple is not None:
+        return _pi_text(q.pi_multiple)
+    return _number(q.value)
+
+
+def _motor_threshold(model: IdentificationModel) -> float:
+    """|I_a| or |F| at or below this is round-off: no motor or friction block is added for it."""
+    pi = np.abs(np.asarray(model.standard, dtype=float))
+    n = model.robot.dof
+    inertias = [pi[10 * i + k] for i in range(n) for k in (4, 7, 9)] + list(pi[10 * n :: 4])
+    return 1e-9 * max(1.0, max(inertias, default=0.0))
+
+
+def _locations(text: str) -> dict[str, tuple[int, int]]:
+    """(line, column) of each link's mass, inertia, motor inertia and friction in ``text``."""
+    import yaml
+
+    where: dict[str, tuple[int, int]] = {}
+    root = yaml.compose(text, Loader=yaml.SafeLoader)
+    top = {k.value: v for k, v in root.value} if isinstance(root, yaml.MappingNode) else {}
+    links = top.get("links")
+    for i, link in enumerate(links.value if isinstance(links, yaml.SequenceNode) else []):
+        entries = {k.value: v for k, v in link.value}
+        for key in ("mass", "inertia", "friction"):
+            if key in entries:
+                mark = entries[key].start_mark
+                where[f"links[{i}].{key}"] = (mark.line + 1, mark.column + 1)
+        if "motor" in entries:
+            motor = {k.value: v for k, v in entries["motor"].value}
+            mark = motor.get("inertia", entries["motor"]).start_mark
+            where[f"links[{i}].motor.inertia"] = (mark.line + 1, mark.column + 1)
+    return where
+
+
+def identified_robot_yaml(
+    robot: Robot,
+    model: IdentificationModel,
+    pi_star: Sequence[float],
+    source_name: str,
+    note: str = "",
+) -> str:
+    """The robot file with its inertial, motor and friction data replaced by π*.
+
+    A fresh, deterministic YAML document: a header comment naming ``source_name`` (and
+    ``note``, one comment line per line); name, convention, gravity and the DH rows of
+    ``robot`` (angles that are exact multiples of π as e.g. ``pi/2``, runtime parameters
+    as their values); per link ``mass`` m, ``com`` c = (m c)/m (0 for m ≈ 0), ``inertia``
+    I_C = I_O − m(‖c‖² 1 − c cᵀ) about the COM, ``motor`` I_m = I_a / k_r² with the
+    nominal gear ratio (a link without a motor gets one, gear ratio 1, only when I_a is
+    not round-off) and ``friction`` {viscous: F_v, coulomb: [F_c⁺, F_c⁻]}. Numbers are
+    written with ``repr`` so that they read back to the same floats.
+    """
+    values = link_values(pi_star, robot.dof)
+    threshold = _motor_threshold(model)
+    out: list[str] = []
+    emit = out.append
+
+    robot_name = Path(robot.source).name
+    emit(f"# identified by dyngen from {source_name} (nominal robot: {robot_name})")
+    emit("# masses, centres of mass, inertias, rotor inertias and friction are the standard")
+    emit("# parameters closest to the nominal ones (each change relative to its size) that")
+    emit(f"# reproduce the {model.base.count} identified base parameters exactly (E pi = beta);")
+    emit("# what the log cannot identify keeps its nominal value.")
+    if note:
+        for line in note.splitlines():
+            emit(f"# {line}")
+    if robot.parameters:
+        names = ", ".join(p.name for p in robot.parameters)
+        emit(f"# runtime parameters of the nominal file ({names}) are written as their values.")
+    emit(f"name: {robot.name}")
+    emit(f"convention: {robot.convention.value}")
+    gravity = ", ".join(_number(default_value(g)) for g in robot.gravity)
+    emit(f"gravity: [{gravity}]")
+    emit("")
+    emit("links:")
+    for i, (link, v) in enumerate(zip(robot.links, values, strict=True)):
+        emit(f"  - joint: {link.joint.value}          # {i + 1}")
+        emit(f"    a: {_number(default_value(link.a))}")
+        emit(f"    alpha: {_angle(link.alpha)}")
+        emit(f"    d: {_number(default_value(link.d))}")
+        emit(f"    theta: {_angle(link.theta)}")
+        emit(f"    mass: {_number(v.mass)}")
+        com = ", ".join(_number(c) for c in v.com)
+        emit(f"    com: [{com}]")
+        i_c = v.inertia
+        entries = {
+            "ixx": i_c[0, 0],
+            "iyy": i_c[1, 1],
+            "izz": i_c[2, 2],
+            "ixy": i_c[0, 1],
+            "ixz": i_c[0, 2],
+            "iyz": i_c[1, 2],
+        }
+        inertia = ", ".join(f"{k}: {_number(x)}" for k, x in entries.items())
+        emit(f"    inertia: {{{inertia}}}")
+        rotor_a = 0.0 if abs(v.rotor) <= threshold else v.rotor
+        fv, fp, fn = (0.0 if abs(x) <= threshold else x for x in (v.viscous, *v.coulomb))
+        if link.motor is not None:
+            ratio = default_value(link.motor.gear_ratio)
+            rotor = rotor_a / ratio**2 if ratio != 0 else default_value(link.motor.inertia)
+            emit(f"    motor: {{inertia: {_number(rotor)}, gear_ratio: {_number(ratio)}}}")
+        elif rotor_a != 0.0:
+            emit(f"    motor: {{inertia: {_number(rotor_a)}, gear_ratio: 1.0}}")
+        if link.friction is not None or any(x != 0.0 for x in (fv, fp, fn)):
+            emit(
+                f"    friction: {{viscous: {_number(fv)}, coulomb: [{_number(fp)}, {_number(fn)}]}}"
+            )
+    return "\n".join(out) + "\n"
+
+
+def physical_warnings(
+    robot: Robot,
+    model: IdentificationModel,
+    pi_star: Sequence[float],
+    output_name: str,
+    text: str | None = None,
+    std: Sequence[float] | None = None,
+) -> list[Diagnostic]:
+    """Warnings, located in the identified file ``text``, for what no physical body or drive has.
+
+    A negative mass, an inertia about the COM with a negative principal moment (not
+    positive semi-definite), a negative rotor inertia or a negative friction coefficient;
+    dyngen refuses such a file (its loader reports them as errors). With the base
+    parameters' ``std``, a rotor inertia or friction coefficient that is a base parameter
+    by itself is compared with its standard deviation.
+    """
+    if text is None:
+        text = identified_robot_yaml(robot, model, pi_star, output_name)
+    where = _locations(text)
+    values = link_values(pi_star, robot.dof)
+    threshold = _motor_threshold(model)
+    alone = _alone(model)
+    n = robot.dof
+    out = []
+    refuse = "; dyngen will refuse the file until it is fixed"
+
+    def warn(key: str, message: str) -> None:
+        line, column = where.get(key, (1, 1))
+        out.append(Diagnostic(output_name, line, column, key, message + refuse, "warning"))
+
+    def significance(k: int, value: float) -> str:
+        if std is None or k not in alone:
+            return ""
+        j = alone[k]
+        sigma = float(std[j])
+        within = "within" if abs(value) <= 2 * sigma else "beyond"
+        return f", b{j + 1} with std {sigma:.3g}: {within} 2 std of 0"
+
+    for i, v in enumerate(values):
+        path = f"links[{i}]"
+        numbers = [v.mass, *v.com, *v.inertia.ravel(), v.rotor, v.viscous, *v.coulomb]
+        largest = max(abs(x) for x in numbers)
+        if largest > MAX_MAGNITUDE:
+            warn(
+                f"{path}.mass",
+                f"identified values up to {largest:.3g} are beyond the {MAX_MAGNITUDE:g} dyngen "
+                "reads: the log does not fit this robot",
+            )
+        if v.mass < 0:
+            warn(f"{path}.mass", f"identified mass {v.mass:.6g} kg is negative")
+        first = np.asarray(pi_star[10 * i + 1 : 10 * i + 4], dtype=float)
+        if v.mass == 0.0 and np.max(np.abs(first)) > threshold:
+            out.append(
+                Diagnostic(
+                    output_name,
+                    *where.get(f"{path}.mass", (1, 1)),
+                    f"{path}.mass",
+                    f"identified first moments m c = {np.round(first, 6).tolist()} kg m with zero "
+                    "mass cannot be written as a centre of mass: the file leaves them out",
+                    "warning",
+                )
+            )
+        moments = np.linalg.eigvalsh(v.inertia)
+        scale = max(float(np.max(np.abs(moments))), 1e-300)
+        if moments[0] < -1e-9 * scale:
+            warn(
+                f"{path}.inertia",
+                f"identified inertia about the COM has a negative principal moment "
+                f"{moments[0]:.6g} kg m^2 (not positive semi-definite)",
+            )
+        joint = 10 * n + 4 * i
+        if v.rotor < -threshold:
+            warn(
+                f"{path}.motor.inertia",
+                f"identified rotor inertia k_r^2 I_m = {v.rotor:.6g} kg m^2 is negative"
+                + significance(joint, v.rotor),
+            )
+        friction = (("F_v", v.viscous), ("F_c+", v.coulomb[0]), ("F_c-", v.coulomb[1]))
+        negative = [
+            f"{label} {x:.6g}{significance(joint + 1 + k, x)}"
+            for k, (label, x) in enumerate(friction)
+            if x < -threshold
+        ]
+        if negative:
+            warn(f"{path}.friction", f"identified friction is negative ({'; '.join(negative)})")
+    return out
+
+
+def _alone(model: IdentificationModel) -> dict[int, int]:
+    """Standard parameter k → base parameter j when β_j = π_k (k alone in its combination)."""
+    out = {}
+    for j, row in enumerate(model.base.combination):
+        nonzero = [k for k, c in enumerate(row) if c != 0.0]
+        if len(nonzero) == 1 and row[nonzero[0]] == 1.0:
+            out[nonzero[0]] = j
+    return out
