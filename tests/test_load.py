@@ -2,6 +2,7 @@
 
 import math
 
+import numpy as np
 import pytest
 
 from dyngen.errors import InputError
@@ -102,3 +103,39 @@ links:
     assert d.key == "links[0].friction.coulomb[1]" and "negative" in d.message
     robot = parse_robot(text.replace("-0.2", "0.2")).robot
     assert robot.links[0].mass == 1e-31 and robot.links[0].inertia[0][0].name == "ixx"
+
+
+def _one_link_inertia(inertia: str) -> str:
+    return f"""name: arm
+links:
+  - joint: revolute
+    mass: 1.0
+    inertia: {inertia}
+"""
+
+
+def test_coinciding_principal_moments_are_not_refused_for_round_off():
+    # exact eigenvalues: −(1e-15)²/0.35 ≈ −3e-30, 0, 0.35: positive semi-definite to round-off
+    # (refused before as "negative principal moment -1.4e-09"; no body has it: a triangle warning)
+    loaded = parse_robot(_one_link_inertia("{ixx: 0, iyy: 0.35, izz: 0, ixy: 1.0e-15}"), "a.yaml")
+    assert len(loaded.warnings) == 1 and "triangle inequality" in loaded.warnings[0].message
+    # a thin rod along x with a stray product: (≈0, 0.35, 0.35) meets the triangle inequality
+    loaded = parse_robot(
+        _one_link_inertia("{ixx: 0, iyy: 0.35, izz: 0.35, iyz: 1.0e-15}"), "a.yaml"
+    )
+    assert loaded.warnings == []
+    # a real violation is still reported
+    with pytest.raises(InputError) as exc:
+        parse_robot(_one_link_inertia("{ixx: 0, iyy: 0.35, izz: 0, ixy: 0.01}"), "a.yaml")
+    assert "negative principal moment" in str(exc.value)
+    loaded = parse_robot(_one_link_inertia("{ixx: 0.1, iyy: 0.1, izz: 0.35}"), "a.yaml")
+    assert len(loaded.warnings) == 1 and "triangle" in loaded.warnings[0].message
+
+
+def test_principal_moments_of_nearly_coinciding_moments():
+    """eigvalsh against the characteristic polynomial's roots of a rotated diag(d)."""
+    rng = np.random.default_rng(3)
+    for d in [(0.0, 0.35, 0.35), (1e-12, 1.0, 1.0 + 1e-12), (2.0, 2.0, 2.0)]:
+        axes, _ = np.linalg.qr(rng.normal(size=(3, 3)))
+        m = axes @ np.diag(d) @ axes.T
+        assert principal_moments(m) == pytest.approx(sorted(d), abs=4e-15 * max(d))

@@ -112,3 +112,35 @@ def congruence(r: Mat3, inertia: Mat3) -> Mat3:
         for j in range(i, 3):
             rows[i][j] = rows[j][i] = dot(ri[i], r[j])
     return tuple(tuple(row) for row in rows)  # type: ignore[return-value]
+
+
+# --------------------------------------------------------------------------------------------
+# numeric checks of inertia tensors (floats, not graph expressions)
+
+PRINCIPAL_TOLERANCE = 1e-9  # relative to the largest |principal moment|: what round-off may leave
+
+
+def principal_moments(m: Sequence[Sequence[float]]) -> tuple[float, float, float]:
+    """Eigenvalues of a symmetric 3×3 matrix, ascending (``numpy.linalg.eigvalsh``).
+
+    LAPACK's symmetric eigensolver is backward stable: each eigenvalue is exact to about
+    1e-16 of the largest in magnitude, also when two coincide (the closed form of Smith
+    1961 lost ~1e-9 there: diag(0, 0.35, 0) with a 1e-15 product came out −1.4e-9).
+    One routine for the loader's checks and identification's, so both agree.
+    """
+    import numpy as np
+
+    values = np.linalg.eigvalsh(np.asarray(m, dtype=float))
+    return (float(values[0]), float(values[1]), float(values[2]))
+
+
+def inertia_defects(m: Sequence[Sequence[float]]) -> tuple[float | None, bool]:
+    """What keeps an inertia tensor I about the centre of mass from being a body's.
+
+    Returns (the negative principal moment λ₁ < −tol, or None; whether the triangle
+    inequality λ₃ ≤ λ₁ + λ₂ + tol fails), tol = :data:`PRINCIPAL_TOLERANCE` · max |λ|.
+    """
+    a, b, c = principal_moments(m)
+    tol = PRINCIPAL_TOLERANCE * (max(abs(a), abs(b), abs(c)) or 1.0)
+    negative = a if a < -tol else None
+    return negative, negative is None and c > a + b + tol

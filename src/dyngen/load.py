@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import difflib
 import keyword
-import math
 import re
 from dataclasses import dataclass
 from fractions import Fraction
@@ -20,6 +19,7 @@ from pathlib import Path
 import yaml
 
 from .errors import Collector, Diagnostic, InputError
+from .linalg import inertia_defects, principal_moments
 from .model import (
     Angle,
     Convention,
@@ -693,18 +693,18 @@ class _Reader:
         return m
 
     def _check_inertia(self, node: yaml.Node, path: str, m: Matrix3) -> None:
-        moments = principal_moments(tuple(tuple(default_value(v) for v in row) for row in m))
-        scale = max(abs(x) for x in moments) or 1.0
-        if moments[0] < -1e-9 * scale:
+        values = tuple(tuple(default_value(v) for v in row) for row in m)
+        negative, triangle = inertia_defects(values)
+        if negative is not None:
             self.error(
                 node,
                 path,
-                f"the inertia tensor has a negative principal moment {moments[0]:.6g} kg m^2 "
+                f"the inertia tensor has a negative principal moment {negative:.6g} kg m^2 "
                 "(it must be positive semi-definite)",
             )
             return
-        a, b, c = moments
-        if c > a + b + 1e-9 * scale:
+        if triangle:
+            a, b, c = principal_moments(values)
             self.warning(
                 node,
                 path,
@@ -733,29 +733,6 @@ def _massless(link: Link) -> bool:
         and no_rotor
         and not any(default_value(v) for row in link.inertia for v in row)
     )
-
-
-def principal_moments(m: Matrix3) -> tuple[float, float, float]:
-    """Eigenvalues of a symmetric 3×3 matrix, ascending (closed form, Smith 1961)."""
-    p1 = m[0][1] ** 2 + m[0][2] ** 2 + m[1][2] ** 2
-    tr = m[0][0] + m[1][1] + m[2][2]
-    if p1 == 0.0:
-        return tuple(sorted((m[0][0], m[1][1], m[2][2])))  # type: ignore[return-value]
-    qm = tr / 3.0
-    p2 = (m[0][0] - qm) ** 2 + (m[1][1] - qm) ** 2 + (m[2][2] - qm) ** 2 + 2 * p1
-    p = math.sqrt(p2 / 6.0)
-    b = [[(m[i][j] - (qm if i == j else 0.0)) / p for j in range(3)] for i in range(3)]
-    det_b = (
-        b[0][0] * (b[1][1] * b[2][2] - b[1][2] * b[2][1])
-        - b[0][1] * (b[1][0] * b[2][2] - b[1][2] * b[2][0])
-        + b[0][2] * (b[1][0] * b[2][1] - b[1][1] * b[2][0])
-    )
-    r = max(-1.0, min(1.0, det_b / 2.0))
-    phi = math.acos(r) / 3.0
-    e1 = qm + 2 * p * math.cos(phi)
-    e3 = qm + 2 * p * math.cos(phi + 2 * math.pi / 3)
-    e2 = tr - e1 - e3
-    return tuple(sorted((e1, e2, e3)))  # type: ignore[return-value]
 
 
 def _describe(node: yaml.Node) -> str:

@@ -9,7 +9,7 @@ from __future__ import annotations
 import math
 
 from .emit import CodeUnit
-from .load import principal_moments
+from .linalg import principal_moments
 from .model import Parameter, Robot, default_value
 from .quantity import Quantity
 
