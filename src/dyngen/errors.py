@@ -14,11 +14,11 @@ class Diagnostic:
     column: int
     key: str
     message: str
-    severity: str = "error"  # "error" | "warning"
+    severity: str = "error"  # "error" | "warning" | "note" (information, not a problem)
 
     def __str__(self) -> str:
         where = f"{self.file}:{self.line}:{self.column}: "
-        kind = "warning: " if self.severity == "warning" else ""
+        kind = "" if self.severity == "error" else f"{self.severity}: "
         key = f"{self.key}: " if self.key else ""
         return f"{where}{kind}{key}{self.message}"
 

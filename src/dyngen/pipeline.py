@@ -172,7 +172,20 @@ class IdentificationModel:
         """Y_b at S samples: q, qd, qdd of shape (S, N) → array (S, N, r)."""
         import numpy as np
 
+        columns = self.base_regressor_columns(q, qd, qdd)
+        return np.ascontiguousarray(np.moveaxis(columns, -1, 0))
+
+    def base_regressor_columns(self, q, qd, qdd):
+        """Y_b at S samples as (N, r, S): entry (i, j) of Y_b over the samples, contiguous.
+
+        The regressor's expressions are evaluated once for all S samples (NumPy arrays per
+        node), and each entry's samples are stored contiguously, the layout filtering along
+        time and the per-joint QR read fastest.
+        """
+        import numpy as np
+
         q, qd, qdd = (np.atleast_2d(np.asarray(x, dtype=float)) for x in (q, qd, qdd))
+        s = q.shape[0]
         sym = self.dynamics.symbols
         values = {}
         for i in range(self.robot.dof):
@@ -180,17 +193,16 @@ class IdentificationModel:
             values[sym.qd[i].value] = qd[:, i]
             values[sym.qdd[i].value] = qdd[:, i]
         for k, p in enumerate(self.robot.parameters):
-            values[sym.params[k].value] = np.full(q.shape[0], p.default)
+            values[sym.params[k].value] = np.full(s, p.default)
         y = self.dynamics.regressor
         assert y is not None
         columns = [row[k] for row in y for k in self.base.independent]
         flat = evaluate_batch(columns, values)
         r = self.base.count
-        out = np.empty((q.shape[0], self.robot.dof, r))
-        for i in range(self.robot.dof):
-            for j in range(r):
-                out[:, i, j] = flat[i * r + j]
-        return out
+        out = np.empty((self.robot.dof * r, s))
+        for k, column in enumerate(flat):
+            out[k] = column  # a constant entry broadcasts
+        return out.reshape(self.robot.dof, r, s)
 
 
 def identification_problem(robot: Robot) -> IdentificationModel:

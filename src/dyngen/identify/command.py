@@ -58,11 +58,11 @@ def identify(
             ]
         )
     log = read_log(log_path, robot, log_display)
+    warnings: list[Diagnostic] = list(log.notes)
     try:
         model = identification_problem(robot)
     except ValueError as exc:
         raise InputError([Diagnostic(robot.source, 1, 1, "parameters", str(exc))]) from exc
-    warnings: list[Diagnostic] = []
     low_pass = None
     if log.has_time:
         frequency = DEFAULT_CUTOFF if cutoff is None else cutoff

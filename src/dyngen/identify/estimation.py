@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -21,6 +21,64 @@ class NotExcitedError(ValueError):
     def __init__(self, message: str, parameters: Sequence[int]):
         super().__init__(message)
         self.parameters = tuple(parameters)
+
+
+@dataclass(frozen=True)
+class Compressed:
+    """The tall system W β ≈ y compressed per joint, without loss for least squares.
+
+    For joint j, the S rows W_j (its regressor rows) and y_j (its torques) have the QR
+    factorisation [W_j y_j] = Q_j T_j with T_j upper triangular, (r+1) × (r+1). Q_j has
+    orthonormal columns, so for every β
+
+        ‖W_j β − y_j‖² = ‖T_j[:, :r] β − T_j[:, r]‖²,
+
+    and every statistic of a fit (residual per joint, column norms, condition numbers,
+    weighted rows, the consistent fit's objective) follows from the N small triangles: the
+    problem size does not grow with the number of samples. ``samples`` is S.
+    """
+
+    triangles: np.ndarray  # (N, r+1, r+1)
+    samples: int
+
+    @property
+    def matrix(self) -> np.ndarray:
+        """The stacked T_j[:, :r], N(r+1) × r: it stands for W in every norm."""
+        n, k, _ = self.triangles.shape
+        return self.triangles[:, :, :-1].reshape(n * k, k - 1)
+
+    @property
+    def rhs(self) -> np.ndarray:
+        n, k, _ = self.triangles.shape
+        return self.triangles[:, :, -1].reshape(n * k)
+
+    def joint_residuals(self, beta: np.ndarray) -> np.ndarray:
+        """‖W_j β − y_j‖² per joint j."""
+        residual = self.triangles[:, :, :-1] @ beta - self.triangles[:, :, -1]
+        return np.sum(residual**2, axis=1)
+
+    def rms(self, beta: np.ndarray) -> np.ndarray:
+        """RMS over the samples of τ_j − (Y_b β)_j per joint."""
+        return np.sqrt(self.joint_residuals(beta) / self.samples)
+
+
+def compress(y_b: np.ndarray, tau: np.ndarray) -> Compressed:
+    """Per joint the triangle T_j of [W_j y_j] (see :class:`Compressed`) from Y_b as (N, r, S)
+    and τ as (S, N): scipy's QR, mode 'r' (Householder, backward stable, no Q formed;
+    about 4× faster than forming W's Q)."""
+    import scipy.linalg
+
+    n, r, s = y_b.shape
+    triangles = np.zeros((n, r + 1, r + 1))
+    for j in range(n):
+        block = np.empty((r + 1, s))
+        block[:r] = y_b[j]
+        block[r] = tau[:, j]
+        block = block.T  # Fortran order: LAPACK's layout, no copy inside scipy
+        (t_j,) = scipy.linalg.qr(block, mode="r", overwrite_a=True, check_finite=False)
+        rows = min(s, r + 1)
+        triangles[j, :rows] = t_j[:rows]
+    return Compressed(triangles, s)
 
 
 @dataclass(frozen=True)
@@ -49,6 +107,9 @@ class Estimate:
     equations: int
     weighted: bool
     correlation: float = 1.0  # k of a filtered log (the covariance's inflation), else 1
+    compressed: Compressed | None = field(default=None, repr=False, compare=False)
+    regressor: np.ndarray | None = field(default=None, repr=False, compare=False)  # (N, r, S)
+    torques: np.ndarray | None = field(default=None, repr=False, compare=False)  # (S, N)
 
     @property
     def degrees_of_freedom(self) -> float:
@@ -67,12 +128,15 @@ def base_regressor_stack(
     qdd: np.ndarray,
     progress: Callable[[int], None] | None = None,
 ) -> np.ndarray:
-    """Y_b at every sample, (S, N, r); evaluated in chunks, ``progress(samples)`` after each."""
+    """Y_b at every sample as (N, r, S) (entry (i, j) over time contiguous); evaluated in
+    batches of :data:`CHUNK` samples, ``progress(samples)`` after each."""
     s = q.shape[0]
-    out = np.empty((s, model.robot.dof, model.base.count))
+    out = np.empty((model.robot.dof, model.base.count, s))
     for start in range(0, s, CHUNK):
         stop = min(s, start + CHUNK)
-        out[start:stop] = model.base_regressor(q[start:stop], qd[start:stop], qdd[start:stop])
+        out[:, :, start:stop] = model.base_regressor_columns(
+            q[start:stop], qd[start:stop], qdd[start:stop]
+        )
         if progress is not None:
             progress(stop - start)
     return out
@@ -172,39 +236,40 @@ def estimate(
         y_b = base_regressor_stack(model, q, qd, qdd, progress)
         inflation = 1.0
         if low_pass is not None:
-            y_b = low_pass(y_b, axis=0)
+            for j in range(n):  # joint by joint: half the time of one call (cache), same result
+                y_b[j] = low_pass(y_b[j], axis=-1)
             inflation = low_pass.correlation_length()
-        w = y_b.reshape(s * n, r)
-        y = tau.reshape(s * n)
+        packed = compress(y_b, tau)
+        w, y = packed.matrix, packed.rhs
         beta, inverse, condition, scaled_condition = _solve(w, y, names)
-        residual = (y - w @ beta).reshape(s, n)
+        squares = packed.joint_residuals(beta)
         dof = s * n - inflation * r  # independent equations left by the fit
         if dof <= 0:
             raise ValueError(
                 f"{s} samples (noise correlated over {inflation:.3g}) cannot determine {r} base parameters"
             )
-        noise = np.sqrt(inflation * np.sum(residual**2, axis=0) / (dof / n))
+        noise = np.sqrt(inflation * squares / (dof / n))
         if weighted:
             floor = max(float(np.max(noise)) * 1e-9, np.finfo(float).tiny)
-            row_weights = np.tile(1.0 / np.maximum(noise, floor), s)
+            row_weights = np.repeat(1.0 / np.maximum(noise, floor), r + 1)
             wl, yl = w * row_weights[:, None], y * row_weights
             beta, inverse, condition, scaled_condition = _solve(wl, yl, names)
             sigma2 = float(np.sum((yl - wl @ beta) ** 2) / dof)
-            residual = (y - w @ beta).reshape(s, n)
+            squares = packed.joint_residuals(beta)
         else:
-            sigma2 = float(np.sum(residual**2) / dof)
+            sigma2 = float(np.sum(squares) / dof)
         covariance = inflation * sigma2 * inverse
         std = np.sqrt(np.maximum(np.diag(covariance), 0.0))
         with np.errstate(divide="ignore", invalid="ignore"):
             relative = np.where(beta != 0, 100.0 * std / np.abs(beta), np.inf)
-        nominal = (y - w @ np.asarray(model.base.values)).reshape(s, n)
+        nominal = packed.rms(np.asarray(model.base.values, dtype=float))
     return Estimate(
         beta=beta,
         covariance=covariance,
         std=std,
         relative_std=relative,
-        residual_rms=np.sqrt(np.mean(residual**2, axis=0)),
-        nominal_rms=np.sqrt(np.mean(nominal**2, axis=0)),
+        residual_rms=np.sqrt(squares / s),
+        nominal_rms=nominal,
         noise=noise,
         condition=condition,
         scaled_condition=scaled_condition,
@@ -212,4 +277,7 @@ def estimate(
         equations=s * n,
         weighted=weighted,
         correlation=inflation,
+        compressed=packed,
+        regressor=y_b,
+        torques=tau,
     )

@@ -39,6 +39,7 @@ class Log:
     lines: np.ndarray
     columns: dict[str, int]
     header_line: int = 1
+    notes: tuple[Diagnostic, ...] = ()  # the columns ignored, named in one note
 
     @property
     def samples(self) -> int:
@@ -149,6 +150,7 @@ def parse_log(text: str, robot: Robot, name: str = "<log>") -> Log:
         )
     columns: dict[str, int] = {}
     index: dict[str, int] = {}
+    ignored: list[tuple[int, str]] = []  # (column, name) of columns identification does not use
     for k, (col, raw) in enumerate(header):
         cell = raw.strip('"').strip()
         if not cell:
@@ -163,19 +165,16 @@ def parse_log(text: str, robot: Robot, name: str = "<log>") -> Log:
             )
             continue
         if cell not in known:
-            hint = ""
             match = re.fullmatch(r"(q|qd|qdd|tau)(\d+)", cell)
-            if match and int(match.group(2)) == 0:
-                hint = "; joints are numbered from 1"
-            elif match:
-                hint = f"; the robot has {dof} joint{'s' if dof != 1 else ''}"
+            if match:  # a joint column, but not of this robot: a wrong robot file or a typo
+                hint = (
+                    "; joints are numbered from 1"
+                    if int(match.group(2)) == 0
+                    else f"; the robot has {dof} joint{'s' if dof != 1 else ''}"
+                )
+                error(header_line, col, cell, f"unknown column (expected {_expectation(dof)}){hint}")
             else:
-                close = difflib.get_close_matches(cell, sorted(known), n=1)
-                if not close:
-                    close = difflib.get_close_matches(cell.lower(), sorted(known), n=1)
-                if close:
-                    hint = f"; did you mean {close[0]!r}?"
-            error(header_line, col, cell, f"unknown column (expected {_expectation(dof)}){hint}")
+                ignored.append((col, cell))
             continue
         columns[cell] = col
         index[cell] = k
@@ -199,13 +198,105 @@ def parse_log(text: str, robot: Robot, name: str = "<log>") -> Log:
     if missing:
         plural = "s" if len(missing) > 1 or why else ""
         error(header_line, 1, "header", f"missing column{plural} {', '.join(missing)}{why}")
+        for col, cell in ignored:  # with a column missing, a near miss is most likely a typo
+            close = difflib.get_close_matches(cell, sorted(known), n=1)
+            if not close:
+                close = difflib.get_close_matches(cell.lower(), sorted(known), n=1)
+            if close:
+                error(
+                    header_line,
+                    col,
+                    cell,
+                    f"unknown column (expected {_expectation(dof)}); did you mean {close[0]!r}?",
+                )
     if errors:
         raise InputError(errors)
+    notes: tuple[Diagnostic, ...] = ()
+    if ignored:
+        listed = ", ".join(f"{cell} (column {col})" for col, cell in ignored)
+        notes = (
+            Diagnostic(
+                name,
+                header_line,
+                ignored[0][0],
+                "header",
+                f"column{'s' if len(ignored) > 1 else ''} not used by identification, ignored: "
+                f"{listed}",
+                "note",
+            ),
+        )
+
+    width = len(header)
+    table, line_numbers = _fast_table(lines, header_index + 1, width)
+    if table is None:
+        table, line_numbers = _checked_table(lines, header_index + 1, header, name)
+    if not table.shape[0]:
+        raise InputError(
+            [Diagnostic(name, header_line, 1, "", "the log has a header but no samples")]
+        )
+
+    def block(names: list[str]) -> np.ndarray:
+        return table[:, [index[c] for c in names]]
+
+    has_velocity = not lacking
+    t = table[:, index["t"]] if "t" in index else None
+    if t is not None:
+        _check_time(t, line_numbers, name, columns["t"])
+    return Log(
+        source=name,
+        q=block(expected["q"]),
+        tau=block(expected["tau"]),
+        qd=block(expected["qd"]) if has_velocity else None,
+        qdd=block(expected["qdd"]) if has_velocity else None,
+        t=t,
+        lines=line_numbers,
+        columns=columns,
+        header_line=header_line,
+        notes=notes,
+    )
+
+
+_ONLY_NUMBER_CHARACTERS = re.compile(r"[^0-9eE+\-., \t]")
+
+
+def _fast_table(lines: list[str], first: int, width: int) -> tuple[np.ndarray | None, np.ndarray]:
+    """The samples as a table when every row is clean, else None (then checked cell by cell).
+
+    Clean: ``width`` cells per non-blank row, only characters of decimal numbers, each cell
+    read by ``float`` (which accepts no more than :data:`_NUMBER` over those characters) to
+    a finite value. One pass in C instead of a regular expression per cell: 100 000 rows of
+    15 columns in about 0.5 s instead of 5 s.
+    """
+    numbers = [k + 1 for k in range(first, len(lines)) if lines[k].strip()]
+    line_numbers = np.array(numbers, dtype=int)
+    rows = [lines[k - 1] for k in numbers]
+    if not rows:
+        return np.empty((0, width)), line_numbers
+    body = ",".join(rows)
+    if _ONLY_NUMBER_CHARACTERS.search(body) or any(row.count(",") != width - 1 for row in rows):
+        return None, line_numbers
+    try:
+        cells = body.split(",")
+        table = np.fromiter(map(float, cells), dtype=float, count=len(cells))
+        table = table.reshape(len(rows), width)
+    except ValueError:
+        return None, line_numbers
+    return (table if np.all(np.isfinite(table)) else None), line_numbers
+
+
+def _checked_table(
+    lines: list[str], first: int, header: list[tuple[int, str]], name: str
+) -> tuple[np.ndarray, np.ndarray]:
+    """The samples, every cell checked; raise :class:`InputError` locating each problem."""
+    errors: list[Diagnostic] = []
+
+    def error(line: int, column: int, key: str, message: str) -> None:
+        errors.append(Diagnostic(name, line, column, key, message))
 
     width = len(header)
     rows: list[list[float]] = []
     row_lines: list[int] = []
-    for k in range(header_index + 1, len(lines)):
+    for k in range(first, len(lines)):
         line = lines[k]
         if not line.strip():
             continue
@@ -249,31 +340,7 @@ def parse_log(text: str, robot: Robot, name: str = "<log>") -> Log:
             raise InputError(errors)
     if errors:
         raise InputError(errors)
-    if not rows:
-        raise InputError(
-            [Diagnostic(name, header_line, 1, "", "the log has a header but no samples")]
-        )
-    table = np.array(rows, dtype=float)
-    line_numbers = np.array(row_lines, dtype=int)
-
-    def block(names: list[str]) -> np.ndarray:
-        return table[:, [index[c] for c in names]]
-
-    has_velocity = not lacking
-    t = table[:, index["t"]] if "t" in index else None
-    if t is not None:
-        _check_time(t, line_numbers, name, columns["t"])
-    return Log(
-        source=name,
-        q=block(expected["q"]),
-        tau=block(expected["tau"]),
-        qd=block(expected["qd"]) if has_velocity else None,
-        qdd=block(expected["qdd"]) if has_velocity else None,
-        t=t,
-        lines=line_numbers,
-        columns=columns,
-        header_line=header_line,
-    )
+    return np.array(rows, dtype=float).reshape(len(rows), width), np.array(row_lines, dtype=int)
 
 
 def _check_time(t: np.ndarray, lines: np.ndarray, name: str, column: int) -> None:
