@@ -21,7 +21,7 @@ from conftest import ROOT, load_module, reference_standard_parameters, run_gener
 from dyngen.cli import main
 from dyngen.derive.regressor import standard_parameters
 from dyngen.errors import InputError
-from dyngen.identify import LowPass, edge_samples, identify, parse_log
+from dyngen.identify import Consistency, LowPass, edge_samples, identify, parse_log
 from dyngen.load import load_robot, parse_robot
 from dyngen.pipeline import identification_problem
 from dyngen.reference import ReferenceRobot, random_robot_dict
@@ -328,8 +328,11 @@ def test_identified_from_time_column_predicts_the_true_robot(arm):
 # (c) the identified file
 
 
-def test_identified_file_loads_and_reproduces_the_estimate(arm, identified_a):
-    out, _ = identified_a
+def test_identified_file_loads_and_reproduces_the_estimate(arm):
+    """--consistency none: the least-squares estimate completed to standard parameters."""
+    out = arm["folder"] / "identified_plain.yaml"
+    result = _identify_cli(arm["robot_file"], arm["log_a"], "-o", out, "--consistency", "none")
+    assert result.exit_code == 0, result.stderr
     text = out.read_text()
     assert text.startswith("# identified by dyngen from log_a.csv")
     assert "runtime parameters of the nominal file (m2, fv4) are written as their values" in text
@@ -339,7 +342,7 @@ def test_identified_file_loads_and_reproduces_the_estimate(arm, identified_a):
     robot = load_robot(arm["robot_file"]).robot
     assert [link.alpha for link in loaded.robot.links] == [link.alpha for link in robot.links]
     # E π* = β̂: the file's standard parameters reproduce the estimate
-    identification = identify(robot, arm["log_a"], str(out))
+    identification = identify(robot, arm["log_a"], str(out), consistency=Consistency.NONE)
     assert identification.yaml == text  # deterministic
     e = np.asarray(identification.model.base.combination)
     pi_file = np.asarray(standard_parameters(loaded.robot))
@@ -392,7 +395,10 @@ def test_report_lists_estimates_condition_and_residuals(arm, identified_a):
     assert "condition number of W: " in report and "columns scaled to unit norm: " in report
     for j in range(1, 5):
         unit = "N" if JOINTS[j - 1] == "prismatic" else "N m"
-        assert f"  joint {j}: residual RMS " in report and f" {unit} (nominal model " in report
+        assert f"  joint {j}: residual RMS " in report and f" {unit} (least squares " in report
+        assert "; nominal model " in report
+    assert "physical consistency (full): per link the pseudo-inertia" in report
+    assert "consistent fit: Clarabel, Solved in " in report
     rows = [line.split() for line in report.splitlines() if line.startswith("  b")]
     model = identification_problem(load_robot(arm["robot_file"]).robot)
     assert len(rows) == model.base.count
@@ -435,7 +441,8 @@ def test_identified_planar_arm_keeps_exact_angles(tmp_path):
     assert "motor:" not in text and "friction:" not in text  # estimated as 0 (round-off)
     assert text.count("alpha: 0\n") == 2
     reloaded = parse_robot(text, "identified.yaml").robot
-    assert np.allclose(standard_parameters(reloaded), standard_parameters(robot), atol=1e-9)
+    # the consistent fit is an interior-point solution: exact to the solver's tolerance
+    assert np.allclose(standard_parameters(reloaded), standard_parameters(robot), atol=1e-7)
 
 
 def test_noisy_log_of_a_robot_without_friction_gives_a_loadable_file(tmp_path):
@@ -637,3 +644,30 @@ def test_output_may_not_overwrite_the_log(tmp_path):
     result = _identify_cli(PLANAR, log, "-o", log)
     assert result.exit_code == 1 and "overwrite the log" in result.stderr
     assert log.read_bytes() == before
+
+
+def test_extra_columns_are_ignored_with_one_note(tmp_path):
+    """Currents and a second time stamp beside the required columns: the same estimate as
+    without them, and one note naming them (the required columns are still checked)."""
+    lines = _planar_log()
+    extra = [lines[0] + ",current1,stamp_us"] + [
+        f"{row},{k * 0.5},{1000 * k}" for k, row in enumerate(lines[1:])
+    ]
+    robot = load_robot(PLANAR).robot
+    (tmp_path / "plain.csv").write_text("\n".join(lines) + "\n")
+    (tmp_path / "extra.csv").write_text("\n".join(extra) + "\n")
+    plain = identify(robot, tmp_path / "plain.csv")
+    with_extra = identify(robot, tmp_path / "extra.csv")
+    assert np.array_equal(plain.estimate.beta, with_extra.estimate.beta)
+    notes = [d for d in with_extra.warnings if d.severity == "note"]
+    assert len(notes) == 1 and [d for d in plain.warnings if d.severity == "note"] == []
+    assert notes[0].message.endswith("ignored: current1, stamp_us")
+    column = extra[0].index("current1") + 1
+    assert str(notes[0]).startswith(f"{tmp_path / 'extra.csv'}:1:{column}: note: header: ")
+    # a required column missing beside a near miss: both reported, as before
+    broken = [extra[0].replace("tau2", "torque2"), *extra[1:]]
+    (tmp_path / "broken.csv").write_text("\n".join(broken) + "\n")
+    with pytest.raises(InputError) as exc:
+        identify(robot, tmp_path / "broken.csv")
+    text = str(exc.value)
+    assert "missing column tau2" in text

@@ -365,6 +365,15 @@ def _load(robot_file: Path, strict: bool):
     is_flag=True,
     help="Weighted least squares: joint j's rows scaled by 1/sigma_j, its noise estimated by an ordinary fit.",
 )
+@click.option(
+    "--consistency",
+    type=click.Choice(["full", "semidefinite", "none"]),
+    default="full",
+    show_default=True,
+    help="Constrain the estimate to physical bodies: full = per link pseudo-inertia >= 0 (mass, "
+    "inertia, triangle inequality), semidefinite = spatial inertia >= 0, none = plain least "
+    "squares; rotor inertia and friction >= 0 for full and semidefinite.",
+)
 @click.option("--quiet", "-q", is_flag=True, help="Print nothing but problems (no report).")
 def identify(
     robot_file: Path,
@@ -372,6 +381,7 @@ def identify(
     output: Path,
     cutoff: float | None,
     weighted: bool,
+    consistency: str,
     quiet: bool,
 ) -> None:
     """Estimate the dynamic parameters from a log; write the identified robot file.
@@ -387,7 +397,13 @@ def identify(
         robot = _load(robot_file, False).robot
         show_progress = not quiet and sys.stderr.isatty()
         result = identification.identify(
-            robot, log_file, str(output), cutoff, weighted, show_progress
+            robot,
+            log_file,
+            str(output),
+            cutoff,
+            weighted,
+            show_progress,
+            consistency=identification.Consistency(consistency),
         )
         changed = identification.write_identified(output, result.yaml)
         _report(result.warnings)

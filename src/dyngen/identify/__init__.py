@@ -56,6 +56,7 @@ from .filtering import (
     edge_samples,
 )
 from .log import MAX_ERRORS, MAX_JITTER, Log, parse_log, read_log
+from .physical import Consistency, ConsistencyError, ConsistentFit, consistent_fit
 from .report import format_report
 from .writing import ROUND_OFF, identified_robot_yaml, physical_warnings
 
@@ -69,6 +70,9 @@ __all__ = [
     "POOR",
     "RANK_TOLERANCE",
     "ROUND_OFF",
+    "Consistency",
+    "ConsistencyError",
+    "ConsistentFit",
     "Estimate",
     "Identification",
     "LinkValues",
@@ -77,6 +81,7 @@ __all__ = [
     "NotExcitedError",
     "base_regressor_stack",
     "clamp_joint_parameters",
+    "consistent_fit",
     "consistent_parameters",
     "derivatives",
     "edge_samples",

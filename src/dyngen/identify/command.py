@@ -17,8 +17,11 @@ from .consistency import clamp_joint_parameters, consistent_parameters
 from .estimation import Estimate, NotExcitedError, estimate
 from .filtering import DEFAULT_CUTOFF, FILTER_ORDER, LowPass, derivatives, edge_samples
 from .log import read_log
+from .physical import Consistency, ConsistencyError, ConsistentFit, consistent_fit
 from .report import format_report
 from .writing import identified_robot_yaml, physical_warnings
+
+CONSISTENCY_COST = 0.05  # warn when consistency raises a joint's residual RMS by more than 5 %
 
 
 @dataclass(frozen=True)
@@ -31,6 +34,7 @@ class Identification:
     yaml: str
     report: str
     warnings: list[Diagnostic]
+    fit: ConsistentFit | None = None
 
 
 def identify(
@@ -41,6 +45,7 @@ def identify(
     weighted: bool = False,
     show_progress: bool = False,
     log_name: str | None = None,
+    consistency: Consistency = Consistency.FULL,
 ) -> Identification:
     """Read the log, estimate, complete and render; raises :class:`InputError` (nothing written).
 
@@ -96,11 +101,49 @@ def identify(
             result = estimate(model, q, qd, qdd, tau, weighted, progress, low_pass)
     except NotExcitedError as exc:
         raise InputError([Diagnostic(log.source, log.header_line, 1, "", str(exc))]) from exc
-    pi_star = consistent_parameters(model, result.beta)
-    pi_star, clamped = clamp_joint_parameters(model, pi_star)
     mode = "weighted" if weighted else "ordinary"
-    note = f"{mode} least squares over {result.samples} samples; {how}."
-    text = identified_robot_yaml(robot, model, pi_star, Path(log_display).name, note)
+    fit = None
+    clamped: list[tuple[int, float]] = []
+    if consistency is Consistency.NONE:
+        pi_star = consistent_parameters(model, result.beta)
+        pi_star, clamped = clamp_joint_parameters(model, pi_star)
+        note = f"{mode} least squares over {result.samples} samples; {how}."
+        constraints = None
+    else:
+        try:
+            fit = consistent_fit(model, result, consistency)
+        except ConsistencyError as exc:
+            raise InputError(
+                [
+                    Diagnostic(
+                        log.source,
+                        log.header_line,
+                        1,
+                        "",
+                        f"{exc}: the log may not fit this robot; --consistency none writes the "
+                        "plain least-squares estimate",
+                    )
+                ]
+            ) from exc
+        pi_star = fit.pi
+        note = f"{mode} residual over {result.samples} samples; {how}."
+        constraints = consistency.describe()
+        costly = fit.costly_joints(CONSISTENCY_COST)
+        if costly:
+            listed = ", ".join(f"joint {j + 1} +{100 * fit.cost[j]:.3g} %" for j in costly)
+            warnings.append(
+                Diagnostic(
+                    log.source,
+                    log.header_line,
+                    1,
+                    "",
+                    f"physical consistency costs more than {100 * CONSISTENCY_COST:g} % of the "
+                    f"least-squares residual RMS ({listed}): a sign of a log that excites too "
+                    "little, or of a robot file that does not fit the robot",
+                    "warning",
+                )
+            )
+    text = identified_robot_yaml(robot, model, pi_star, Path(log_display).name, note, constraints)
     warnings += physical_warnings(robot, model, pi_star, output_name, text, result.std)
     if clamped:
         names = ", ".join(f"{model.standard_names[k]} = {v:.3g}" for k, v in clamped)
@@ -115,8 +158,23 @@ def identify(
                 "warning",
             )
         )
-    report = format_report(model, result, log_display, setup)
-    return Identification(model, result, pi_star, text, report, warnings)
+    if fit is not None:
+        _check_loads(text, output_name, full=consistency is Consistency.FULL)
+    report = format_report(model, result, log_display, setup, fit)
+    return Identification(model, result, pi_star, text, report, warnings, fit)
+
+
+def _check_loads(text: str, output_name: str, full: bool) -> None:
+    """The consistent file must pass the loader's checks (``full``: without a triangle
+    inequality warning either); if not, that is dyngen's bug, not the user's."""
+    from ..load import parse_robot
+
+    try:
+        loaded = parse_robot(text, output_name)
+    except InputError as exc:
+        raise AssertionError(f"the physically consistent file does not load: {exc}") from exc
+    refused = [d for d in loaded.warnings if full and "triangle" in d.message]
+    assert not refused, refused
 
 
 @contextmanager

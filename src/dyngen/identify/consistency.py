@@ -7,6 +7,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..model import Robot
 from ..pipeline import IdentificationModel
 
 
@@ -19,13 +20,13 @@ def parameter_scales(model: IdentificationModel) -> np.ndarray:
     the largest of that kind in the robot; 1 (SI unit) where all of those are 0.
     """
     pi = np.abs(np.asarray(model.standard, dtype=float))
-    n = model.robot.dof
+    links, dof = len(model.robot.links), model.robot.dof
     scales = np.empty_like(pi)
     groups: list[np.ndarray] = []
-    for i in range(n):
+    for i in range(links):
         base = 10 * i
         groups += [np.array([base]), np.arange(base + 1, base + 4), np.arange(base + 4, base + 10)]
-    joints = 10 * n + 4 * np.arange(n)
+    joints = 10 * links + 4 * np.arange(dof)
     groups += [joints, joints + 1, np.concatenate([joints + 2, joints + 3])]
     for group in groups:
         largest = float(np.max(pi[group]))
@@ -83,19 +84,23 @@ def clamp_joint_parameters(model, pi_star) -> tuple[np.ndarray, list[tuple[int, 
     identified file one that dyngen refuses.
     """
     pi_star = np.array(pi_star, dtype=float)
-    n = model.robot.dof
-    clamped = [(k, float(pi_star[k])) for k in range(10 * n, 14 * n) if pi_star[k] < 0.0]
+    start = 10 * len(model.robot.links)  # the joint parameters, 4 per degree of freedom
+    clamped = [(k, float(pi_star[k])) for k in range(start, pi_star.size) if pi_star[k] < 0.0]
     for k, _ in clamped:
         pi_star[k] = 0.0
     return pi_star, clamped
 
 
-def link_values(pi: Sequence[float], dof: int) -> list[LinkValues]:
-    """Invert π: m; c = (m c)/m (0 when m ≈ 0); I_C = I_O − m(‖c‖² 1 − c cᵀ); I_a; F_v; F_c±."""
+def link_values(pi: Sequence[float], robot: Robot) -> list[LinkValues]:
+    """Invert π per link: m; c = (m c)/m (0 when m ≈ 0); I_C = I_O − m(‖c‖² 1 − c cᵀ); and
+    its joint's I_a, F_v, F_c± (10 per link in link order, then 4 per degree of freedom in
+    coordinate order; 0 for a mimic link, which has no joint parameters of its own)."""
     pi = np.asarray(pi, dtype=float)
-    scale = max(1.0, float(np.max(np.abs(pi[0 : 10 * dof : 10])))) if dof else 1.0
+    links = len(robot.links)
+    scale = max(1.0, float(np.max(np.abs(pi[0 : 10 * links : 10])))) if links else 1.0
+    coordinate = {link: k for k, link in enumerate(robot.coordinate_links)}
     out = []
-    for i in range(dof):
+    for i in range(links):
         m, hx, hy, hz, ixx, ixy, ixz, iyy, iyz, izz = pi[10 * i : 10 * i + 10]
         i_o = np.array([[ixx, ixy, ixz], [ixy, iyy, iyz], [ixz, iyz, izz]])
         if abs(m) <= 1e-12 * scale:
@@ -104,7 +109,11 @@ def link_values(pi: Sequence[float], dof: int) -> list[LinkValues]:
         else:
             c = np.array([hx, hy, hz]) / m
         i_c = i_o - m * (c @ c * np.eye(3) - np.outer(c, c))
-        rotor, fv, fp, fn = pi[10 * dof + 4 * i : 10 * dof + 4 * i + 4]
+        if i in coordinate:
+            k = 10 * links + 4 * coordinate[i]
+            rotor, fv, fp, fn = pi[k : k + 4]
+        else:
+            rotor = fv = fp = fn = 0.0
         out.append(
             LinkValues(
                 float(m),

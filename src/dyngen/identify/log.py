@@ -172,7 +172,9 @@ def parse_log(text: str, robot: Robot, name: str = "<log>") -> Log:
                     if int(match.group(2)) == 0
                     else f"; the robot has {dof} joint{'s' if dof != 1 else ''}"
                 )
-                error(header_line, col, cell, f"unknown column (expected {_expectation(dof)}){hint}")
+                error(
+                    header_line, col, cell, f"unknown column (expected {_expectation(dof)}){hint}"
+                )
             else:
                 ignored.append((col, cell))
             continue
@@ -213,7 +215,7 @@ def parse_log(text: str, robot: Robot, name: str = "<log>") -> Log:
         raise InputError(errors)
     notes: tuple[Diagnostic, ...] = ()
     if ignored:
-        listed = ", ".join(f"{cell} (column {col})" for col, cell in ignored)
+        listed = ", ".join(cell for _, cell in ignored)
         notes = (
             Diagnostic(
                 name,

@@ -7,6 +7,7 @@ import math
 from ..model import JointType, Robot
 from ..pipeline import IdentificationModel
 from .estimation import POOR, Estimate
+from .physical import ConsistentFit
 
 
 def _unit(robot: Robot, j: int) -> str:
@@ -14,12 +15,17 @@ def _unit(robot: Robot, j: int) -> str:
 
 
 def format_report(
-    model: IdentificationModel, result: Estimate, source: str = "", setup: str = ""
+    model: IdentificationModel,
+    result: Estimate,
+    source: str = "",
+    setup: str = "",
+    fit: ConsistentFit | None = None,
 ) -> str:
     """The text report: per base parameter the estimate β̂_k, its standard deviation
     √cov_kk and relative std 100 √cov_kk / |β̂_k| (marked ``poor`` above 10 %), the nominal
     value and the definition; the condition numbers of W; per joint the RMS of
-    τ − Y_b β̂ and of τ − Y_b β_nominal.
+    τ − Y_b β̂ and of τ − Y_b β_nominal; with the consistent ``fit``, its constraints, the
+    solver's effort and per joint its residual RMS next to the least-squares one.
     """
     robot = model.robot
     lines = [
@@ -70,11 +76,29 @@ def format_report(
     else:
         lines.append(f"  every base parameter has a relative std <= {POOR:g} %")
     torques = " of the filtered torques" if filtered else ""
-    lines.append(f"  residual RMS per joint{torques}, identified model (nominal model):")
+    if fit is None:
+        lines.append(f"  residual RMS per joint{torques}, identified model (nominal model):")
+        for j in range(robot.dof):
+            unit = _unit(robot, j)
+            lines.append(
+                f"  joint {j + 1}: residual RMS {result.residual_rms[j]:.4g} {unit} "
+                f"(nominal model {result.nominal_rms[j]:.4g} {unit})"
+            )
+        return "\n".join(lines) + "\n"
+    lines.append(f"  physical consistency ({fit.mode.value}): {fit.mode.describe()}")
+    lines.append(
+        f"  consistent fit: Clarabel, {fit.status} in {fit.iterations} iterations, "
+        f"{1000 * fit.seconds:.3g} ms; the file written holds it"
+    )
+    lines.append(
+        f"  residual RMS per joint{torques}: consistent fit (least squares; nominal model):"
+    )
     for j in range(robot.dof):
         unit = _unit(robot, j)
+        cost = 100 * fit.cost[j]
         lines.append(
-            f"  joint {j + 1}: residual RMS {result.residual_rms[j]:.4g} {unit} "
-            f"(nominal model {result.nominal_rms[j]:.4g} {unit})"
+            f"  joint {j + 1}: residual RMS {fit.residual_rms[j]:.4g} {unit} "
+            f"(least squares {result.residual_rms[j]:.4g} {unit}, {cost:+.2g} %; "
+            f"nominal model {result.nominal_rms[j]:.4g} {unit})"
         )
     return "\n".join(lines) + "\n"

@@ -9,12 +9,14 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import Diagnostic
+from ..linalg import inertia_defects
 from ..model import Parameter, Robot, default_value
 from ..pipeline import IdentificationModel
 from ..quantity import MAX_MAGNITUDE, Quantity, snap_angle
-from .consistency import link_values
+from .consistency import LinkValues, link_values
 
 ROUND_OFF = 1e-20  # |x| below this is written as 0 (no robot quantity is that small in SI)
+RESIDUE = 1e-12  # relative size of the round-off residues left out (see written_values)
 
 
 def _number(x: float) -> str:
@@ -48,9 +50,38 @@ def _angle(x: Quantity | Parameter) -> str:
 def _motor_threshold(model: IdentificationModel) -> float:
     """|I_a| or |F| at or below this is round-off: no motor or friction block is added for it."""
     pi = np.abs(np.asarray(model.standard, dtype=float))
-    n = model.robot.dof
-    inertias = [pi[10 * i + k] for i in range(n) for k in (4, 7, 9)] + list(pi[10 * n :: 4])
+    links = len(model.robot.links)
+    inertias = [pi[10 * i + k] for i in range(links) for k in (4, 7, 9)]
+    inertias += list(pi[10 * links :: 4])
     return 1e-9 * max(1.0, max(inertias, default=0.0))
+
+
+def written_values(pi_star: Sequence[float], robot: Robot) -> list[LinkValues]:
+    """The link values as written: :func:`link_values` without round-off residues.
+
+    Inverting π (c = h/m, I_C = I_O − m(‖c‖² 1 − c cᵀ)) leaves residues of about 1e-16
+    of the numbers it subtracts, e.g. 8.7e-15 kg m² on a link whose mass and inertia are
+    0. A link's inertia entries all within :data:`RESIDUE` of the robot's largest inertia
+    entry are 0; an entry within RESIDUE of the largest of its own link is 0 (an
+    off-diagonal 1e-17 beside moments of 0.1); so is a COM coordinate within RESIDUE of
+    the link's largest. The principal moments move by at most that much relative to the
+    tensor, far inside the loader's 1e-9.
+    """
+    values = link_values(pi_star, robot)
+    largest = max((float(np.max(np.abs(v.inertia))) for v in values), default=0.0)
+    out = []
+    for v in values:
+        inertia = np.array(v.inertia)
+        own = float(np.max(np.abs(inertia)))
+        if own <= RESIDUE * largest:
+            inertia[:] = 0.0
+        inertia[np.abs(inertia) <= RESIDUE * own] = 0.0
+        com = np.array(v.com)
+        com[np.abs(com) <= RESIDUE * float(np.max(np.abs(com)))] = 0.0
+        out.append(
+            LinkValues(v.mass, tuple(float(c) for c in com), inertia, v.rotor, v.viscous, v.coulomb)
+        )
+    return out
 
 
 def _locations(text: str) -> dict[str, tuple[int, int]]:
@@ -80,6 +111,7 @@ def identified_robot_yaml(
     pi_star: Sequence[float],
     source_name: str,
     note: str = "",
+    consistent: str | None = None,
 ) -> str:
     """The robot file with its inertial, motor and friction data replaced by π*.
 
@@ -90,19 +122,28 @@ def identified_robot_yaml(
     I_C = I_O − m(‖c‖² 1 − c cᵀ) about the COM, ``motor`` I_m = I_a / k_r² with the
     nominal gear ratio (a link without a motor gets one, gear ratio 1, only when I_a is
     not round-off) and ``friction`` {viscous: F_v, coulomb: [F_c⁺, F_c⁻]}. Numbers are
-    written with ``repr`` so that they read back to the same floats.
+    written with ``repr`` so that they read back to the same floats, without round-off
+    residues (:func:`written_values`). ``consistent``: the constraints π* was fitted under
+    (the header then says so), None for π* completed from β̂ (E π* = β̂).
     """
-    values = link_values(pi_star, robot.dof)
+    values = written_values(pi_star, robot)
     threshold = _motor_threshold(model)
     out: list[str] = []
     emit = out.append
 
     robot_name = Path(robot.source).name
     emit(f"# identified by dyngen from {source_name} (nominal robot: {robot_name})")
-    emit("# masses, centres of mass, inertias, rotor inertias and friction are the standard")
-    emit("# parameters closest to the nominal ones (each change relative to its size) that")
-    emit(f"# reproduce the {model.base.count} identified base parameters exactly (E pi = beta);")
-    emit("# what the log cannot identify keeps its nominal value.")
+    if consistent is None:
+        emit("# masses, centres of mass, inertias, rotor inertias and friction are the standard")
+        emit("# parameters closest to the nominal ones (each change relative to its size) that")
+        emit(
+            f"# reproduce the {model.base.count} identified base parameters exactly (E pi = beta);"
+        )
+        emit("# what the log cannot identify keeps its nominal value.")
+    else:
+        emit("# masses, centres of mass, inertias, rotor inertias and friction are the physically")
+        emit(f"# consistent standard parameters ({consistent}) that fit the log best, with a")
+        emit("# small pull towards the nominal ones for what the log cannot identify.")
     if note:
         for line in note.splitlines():
             emit(f"# {line}")
@@ -169,10 +210,11 @@ def physical_warnings(
     if text is None:
         text = identified_robot_yaml(robot, model, pi_star, output_name)
     where = _locations(text)
-    values = link_values(pi_star, robot.dof)
+    values = written_values(pi_star, robot)
     threshold = _motor_threshold(model)
     alone = _alone(model)
-    n = robot.dof
+    links = len(robot.links)
+    coordinate = {link: k for k, link in enumerate(robot.coordinate_links)}
     out = []
     refuse = "; dyngen will refuse the file until it is fixed"
 
@@ -212,15 +254,16 @@ def physical_warnings(
                     "warning",
                 )
             )
-        moments = np.linalg.eigvalsh(v.inertia)
-        scale = max(float(np.max(np.abs(moments))), 1e-300)
-        if moments[0] < -1e-9 * scale:
+        negative_moment, _ = inertia_defects(v.inertia)  # the loader's own check
+        if negative_moment is not None:
             warn(
                 f"{path}.inertia",
                 f"identified inertia about the COM has a negative principal moment "
-                f"{moments[0]:.6g} kg m^2 (not positive semi-definite)",
+                f"{negative_moment:.6g} kg m^2 (not positive semi-definite)",
             )
-        joint = 10 * n + 4 * i
+        if i not in coordinate:
+            continue
+        joint = 10 * links + 4 * coordinate[i]
         if v.rotor < -threshold:
             warn(
                 f"{path}.motor.inertia",
