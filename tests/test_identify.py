@@ -11,6 +11,7 @@ states about as well as the noise allows, and far better than the nominal model.
 from __future__ import annotations
 
 import math
+import re
 
 import numpy as np
 import pytest
@@ -671,3 +672,31 @@ def test_extra_columns_are_ignored_with_one_note(tmp_path):
         identify(robot, tmp_path / "broken.csv")
     text = str(exc.value)
     assert "missing column tau2" in text
+
+
+def test_validate_on_a_second_log_and_plot_the_fit(arm):
+    """--validate: on log (b) of the same true robot the identified model's error is at the
+    noise level and below the nominal model's on every joint; --plot writes a PNG."""
+    pytest.importorskip("matplotlib", reason="--plot needs matplotlib (pip install matplotlib)")
+    out = arm["folder"] / "identified_validated.yaml"
+    figure = arm["folder"] / "fit.png"
+    result = _identify_cli(
+        arm["robot_file"], arm["log_a"], "-o", out, "--validate", arm["log_b"], "--plot", figure
+    )
+    assert result.exit_code == 0, result.stderr
+    lines = result.stdout.splitlines()
+    start = next(k for k, line in enumerate(lines) if line.startswith("  validation on "))
+    assert "filtered torques" in lines[start]
+    for j, line in enumerate(lines[start + 1 : start + 5]):
+        assert line.startswith(f"  joint {j + 1}: ")
+        numbers = [float(x) for x in re.findall(r"[-+]?\d+\.?\d*(?:e[-+]?\d+)?", line[10:])]
+        identified, nominal = numbers[0], numbers[1]
+        assert identified < nominal / 3, line
+        assert identified < 3 * arm["noise_b"][j], (line, arm["noise_b"][j])
+    data = figure.read_bytes()
+    assert data.startswith(b"\x89PNG\r\n\x1a\n") and len(data) > 10_000
+    # the same as the library's validation, computed on the file's parameters
+    robot = load_robot(arm["robot_file"]).robot
+    identification = identify(robot, arm["log_a"], str(out), validate_path=arm["log_b"])
+    assert identification.validation is not None
+    assert np.all(identification.validation.identified_rms < identification.validation.nominal_rms)

@@ -374,6 +374,20 @@ def _load(robot_file: Path, strict: bool):
     "inertia, triangle inequality), semidefinite = spatial inertia >= 0, none = plain least "
     "squares; rotor inertia and friction >= 0 for full and semidefinite.",
 )
+@click.option(
+    "--validate",
+    "validate_log",
+    type=click.Path(dir_okay=False, path_type=Path),
+    default=None,
+    help="A second log (same columns): report the identified and the nominal model's torque RMS error on it per joint.",
+)
+@click.option(
+    "--plot",
+    "plot_file",
+    type=click.Path(dir_okay=False, path_type=Path),
+    default=None,
+    help="PNG to write: measured and predicted torque per joint over time (identified and nominal) and the residuals.",
+)
 @click.option("--quiet", "-q", is_flag=True, help="Print nothing but problems (no report).")
 def identify(
     robot_file: Path,
@@ -382,6 +396,8 @@ def identify(
     cutoff: float | None,
     weighted: bool,
     consistency: str,
+    validate_log: Path | None,
+    plot_file: Path | None,
     quiet: bool,
 ) -> None:
     """Estimate the dynamic parameters from a log; write the identified robot file.
@@ -404,8 +420,11 @@ def identify(
             weighted,
             show_progress,
             consistency=identification.Consistency(consistency),
+            validate_path=validate_log,
+            plot=plot_file is not None,
         )
-        changed = identification.write_identified(output, result.yaml)
+        figure = {plot_file: result.plot} if plot_file is not None and result.plot else None
+        changed = identification.write_identified(output, result.yaml, figure)
         _report(result.warnings)
         if not quiet:
             click.echo(result.report, nl=False)

@@ -8,7 +8,7 @@ from pathlib import Path
 
 
 def write_outputs(
-    directory: Path, files: dict[str, str], extra: dict[Path, str] | None = None
+    directory: Path, files: dict[str, str], extra: dict[Path, str | bytes] | None = None
 ) -> list[Path]:
     """Write ``files`` into ``directory`` (and ``extra`` at their own paths); return the
     paths whose content changed.
@@ -19,12 +19,14 @@ def write_outputs(
     stays, so make does not rebuild). New files get the usual permissions (0666 less the
     umask), existing ones keep theirs.
     """
-    targets = {directory / name: content for name, content in files.items()}
+    targets: dict[Path, str | bytes] = {
+        directory / name: content for name, content in files.items()
+    }
     targets.update(extra or {})
     pending: list[tuple[Path, Path]] = []
     try:
         for path, content in sorted(targets.items()):
-            data = content.encode("utf-8")
+            data = content if isinstance(content, bytes) else content.encode("utf-8")
             if path.is_file() and path.read_bytes() == data:
                 continue
             path.parent.mkdir(parents=True, exist_ok=True)

@@ -58,6 +58,7 @@ from .filtering import (
 from .log import MAX_ERRORS, MAX_JITTER, Log, parse_log, read_log
 from .physical import Consistency, ConsistencyError, ConsistentFit, consistent_fit
 from .report import format_report
+from .validation import Validation, predict, validate
 from .writing import ROUND_OFF, identified_robot_yaml, physical_warnings
 
 __all__ = [
@@ -79,6 +80,7 @@ __all__ = [
     "Log",
     "LowPass",
     "NotExcitedError",
+    "Validation",
     "base_regressor_stack",
     "clamp_joint_parameters",
     "consistent_fit",
@@ -93,6 +95,8 @@ __all__ = [
     "parameter_scales",
     "parse_log",
     "physical_warnings",
+    "predict",
     "read_log",
+    "validate",
     "write_identified",
 ]

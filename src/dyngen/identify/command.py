@@ -19,6 +19,14 @@ from .filtering import DEFAULT_CUTOFF, FILTER_ORDER, LowPass, derivatives, edge_
 from .log import read_log
 from .physical import Consistency, ConsistencyError, ConsistentFit, consistent_fit
 from .report import format_report
+from .validation import (
+    Validation,
+    format_validation,
+    plot_fit,
+    predict,
+    sample_times,
+    validate,
+)
 from .writing import identified_robot_yaml, physical_warnings
 
 CONSISTENCY_COST = 0.05  # warn when consistency raises a joint's residual RMS by more than 5 %
@@ -35,6 +43,8 @@ class Identification:
     report: str
     warnings: list[Diagnostic]
     fit: ConsistentFit | None = None
+    validation: Validation | None = None
+    plot: bytes | None = None  # the --plot figure, PNG
 
 
 def identify(
@@ -46,6 +56,8 @@ def identify(
     show_progress: bool = False,
     log_name: str | None = None,
     consistency: Consistency = Consistency.FULL,
+    validate_path: str | Path | None = None,
+    plot: bool = False,
 ) -> Identification:
     """Read the log, estimate, complete and render; raises :class:`InputError` (nothing written).
 
@@ -161,7 +173,25 @@ def identify(
     if fit is not None:
         _check_loads(text, output_name, full=consistency is Consistency.FULL)
     report = format_report(model, result, log_display, setup, fit)
-    return Identification(model, result, pi_star, text, report, warnings, fit)
+    beta_identified = np.asarray(model.base.combination, dtype=float) @ pi_star
+    validation = None
+    if validate_path is not None:
+        validation = validate(model, validate_path, beta_identified, cutoff)
+        report += format_validation(robot, validation)
+    figure = None
+    if plot:
+        assert result.regressor is not None and result.torques is not None
+        frequency = DEFAULT_CUTOFF if cutoff is None else cutoff
+        times = sample_times(log.t if log.has_time else None, log.rate, frequency, result.samples)
+        figure = plot_fit(
+            robot,
+            times,
+            result.torques,
+            predict(result.regressor, beta_identified),
+            predict(result.regressor, np.asarray(model.base.values, dtype=float)),
+            log.has_time,
+        )
+    return Identification(model, result, pi_star, text, report, warnings, fit, validation, figure)
 
 
 def _check_loads(text: str, output_name: str, full: bool) -> None:
@@ -188,17 +218,20 @@ def _progress(enabled: bool, length: int) -> Iterator[Callable[[int], object] | 
         yield bar.update
 
 
-def write_identified(output: str | Path, text: str) -> bool:
-    """Write ``text`` to ``output`` atomically (temporary file + os.replace): all or nothing.
+def write_identified(
+    output: str | Path, text: str, extra: dict[Path, str | bytes] | None = None
+) -> bool:
+    """Write ``text`` to ``output`` (and ``extra``, such as the --plot figure, at their
+    paths) atomically (temporary files + os.replace): all or nothing.
 
-    Returns False when the file already had this content (it is then not rewritten).
+    Returns False when nothing changed (the files are then not rewritten).
     """
     from ..files import write_outputs
 
     output = Path(output)
     parent = output.parent if str(output.parent) else Path(".")
     try:
-        return bool(write_outputs(parent, {output.name: text}))
+        return bool(write_outputs(parent, {output.name: text}, extra))
     except OSError as exc:
         raise InputError(
             [
