@@ -431,3 +431,96 @@ def identify(
             click.echo(f"{'wrote' if changed else 'unchanged'} {output}", err=True)
 
     _run(action)
+
+
+@main.command()
+@click.argument("robot_file", type=click.Path(dir_okay=False, path_type=Path))
+@click.option(
+    "--output",
+    "-o",
+    "output",
+    required=True,
+    type=click.Path(dir_okay=False, path_type=Path),
+    help="Trajectory CSV to write: t, q1..qN, qd1..qN, qdd1..qN (the reference for the controller).",
+)
+@click.option("--harmonics", type=click.IntRange(min=1, max=20), default=5, show_default=True)
+@click.option(
+    "--base-frequency",
+    type=click.FloatRange(min=0, min_open=True),
+    default=0.1,
+    show_default=True,
+    help="Fundamental f0 in Hz: the trajectory's period is 1/f0.",
+)
+@click.option(
+    "--rate",
+    type=click.FloatRange(min=0, min_open=True),
+    default=100.0,
+    show_default=True,
+    help="Samples per second in the CSV.",
+)
+@click.option("--periods", type=click.IntRange(min=1), default=1, show_default=True)
+@click.option("--seed", type=int, default=0, show_default=True, help="Seed of the random starts.")
+@click.option(
+    "--q-range",
+    type=(float, float),
+    default=None,
+    help="Position limits LOWER UPPER (rad or m) for joints whose robot file gives none.",
+)
+@click.option(
+    "--qd-max", type=click.FloatRange(min=0, min_open=True), default=None,
+    help="Speed limit for joints whose robot file gives none.",
+)  # fmt: skip
+@click.option(
+    "--qdd-max", type=click.FloatRange(min=0, min_open=True), default=None,
+    help="Acceleration limit for joints whose robot file gives none.",
+)  # fmt: skip
+@click.option("--quiet", "-q", is_flag=True, help="Print nothing but problems (no report).")
+def excite(
+    robot_file: Path,
+    output: Path,
+    harmonics: int,
+    base_frequency: float,
+    rate: float,
+    periods: int,
+    seed: int,
+    q_range: tuple[float, float] | None,
+    qd_max: float | None,
+    qdd_max: float | None,
+    quiet: bool,
+) -> None:
+    """Design an excitation trajectory: Fourier series per joint, optimised so that the base
+    parameters are well identifiable (log-det of the column-scaled observation matrix),
+    within the joint limits less a 5 % margin."""
+
+    def action() -> None:
+        from . import excite as excitation
+        from .files import write_outputs
+        from .pipeline import identification_problem
+
+        robot = _load(robot_file, False).robot
+        try:
+            limits = excitation.joint_limits(robot, q_range, qd_max, qdd_max)
+        except excitation.LimitError as exc:
+            raise InputError([Diagnostic(str(robot_file), 1, 1, "limits", str(exc))]) from exc
+        try:
+            model = identification_problem(robot)
+        except ValueError as exc:
+            raise InputError([Diagnostic(str(robot_file), 1, 1, "parameters", str(exc))]) from exc
+        result = excitation.optimise(model, limits, harmonics, base_frequency, seed)
+        text = excitation.trajectory_csv(result, rate, periods)
+        parent = output.parent if str(output.parent) else Path(".")
+        write_outputs(parent, {output.name: text})
+        if not quiet:
+            click.echo(
+                f"excitation for {robot.name}: {harmonics} harmonics of {base_frequency:g} Hz "
+                f"(period {1 / base_frequency:g} s), {periods} period(s) at {rate:g} Hz\n"
+                f"  column-scaled observation matrix: condition number {result.condition:.4g}, "
+                f"log det {result.log_det:.4g} ({result.iterations} SLSQP iterations)\n"
+                f"  random feasible trajectories (median of {excitation.RANDOM_DRAWS}): "
+                f"condition number {result.random_condition:.4g}, log det {result.random_log_det:.4g}\n"
+                f"  limits kept with a {100 * excitation.MARGIN:g} % margin; largest excess over a "
+                f"limit on a 10x finer grid: {result.overshoot:.3g}"
+            )
+            click.echo(f"wrote {output}", err=True)
+
+    _run(action)
