@@ -700,3 +700,16 @@ def test_validate_on_a_second_log_and_plot_the_fit(arm):
     identification = identify(robot, arm["log_a"], str(out), validate_path=arm["log_b"])
     assert identification.validation is not None
     assert np.all(identification.validation.identified_rms < identification.validation.nominal_rms)
+
+
+def test_bad_validation_log_is_reported_and_nothing_written(arm, tmp_path):
+    bad = tmp_path / "bad.csv"
+    lines = arm["log_b"].read_text().splitlines()
+    bad.write_text("\n".join([lines[0].replace("tau2", "tau9"), *lines[1:50]]) + "\n")
+    out, figure = tmp_path / "x.yaml", tmp_path / "fit.png"
+    result = _identify_cli(
+        arm["robot_file"], arm["log_a"], "-o", out, "--validate", bad, "--plot", figure
+    )
+    assert result.exit_code == 1
+    assert f"{bad}:1:" in result.stderr and "tau9" in result.stderr
+    assert not out.exists() and not figure.exists()
