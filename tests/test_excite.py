@@ -93,7 +93,7 @@ def test_command_line_limits_write_the_trajectory(tmp_path):
     out = tmp_path / "traj.csv"
     args = ["excite", str(ROOT / "robots" / "planar2r.yaml"), "-o", str(out)]
     args += ["--q-range", "-1", "1", "--qd-max", "2", "--qdd-max", "4", "--harmonics", "3"]
-    args += ["--base-frequency", "0.5", "--rate", "50"]
+    args += ["--base-frequency", "0.5", "--rate", "50", "--plot", str(tmp_path / "traj.png")]
     result = CliRunner().invoke(main, args)
     assert result.exit_code == 0, result.output
     assert "condition number" in result.stdout and "random feasible trajectories" in result.stdout
@@ -101,3 +101,4 @@ def test_command_line_limits_write_the_trajectory(tmp_path):
     assert header[:3] == ["t", "q1", "q2"] and table.shape == (100, 7)
     assert np.all(np.abs(table[:, 1:3]) <= 1.0)
     assert np.all(np.abs(table[:, 3:5]) <= 2.0) and np.all(np.abs(table[:, 5:7]) <= 4.0)
+    assert (tmp_path / "traj.png").read_bytes().startswith(b"\x89PNG\r\n\x1a\n")

@@ -474,6 +474,13 @@ def identify(
     "--qdd-max", type=click.FloatRange(min=0, min_open=True), default=None,
     help="Acceleration limit for joints whose robot file gives none.",
 )  # fmt: skip
+@click.option(
+    "--plot",
+    "plot_file",
+    type=click.Path(dir_okay=False, path_type=Path),
+    default=None,
+    help="PNG to write: q, qd and qdd of each joint over one period with its limits (needs matplotlib).",
+)
 @click.option("--quiet", "-q", is_flag=True, help="Print nothing but problems (no report).")
 def excite(
     robot_file: Path,
@@ -486,6 +493,7 @@ def excite(
     q_range: tuple[float, float] | None,
     qd_max: float | None,
     qdd_max: float | None,
+    plot_file: Path | None,
     quiet: bool,
 ) -> None:
     """Design an excitation trajectory: Fourier series per joint, optimised so that the base
@@ -498,6 +506,17 @@ def excite(
         from .pipeline import identification_problem
 
         robot = _load(robot_file, False).robot
+        if plot_file is not None:
+            try:
+                import matplotlib  # noqa: F401
+            except ImportError as exc:
+                raise InputError(
+                    [
+                        Diagnostic(
+                            "--plot", 1, 1, "", "--plot needs matplotlib: pip install matplotlib"
+                        )
+                    ]
+                ) from exc
         try:
             limits = excitation.joint_limits(robot, q_range, qd_max, qdd_max)
         except excitation.LimitError as exc:
@@ -509,7 +528,10 @@ def excite(
         result = excitation.optimise(model, limits, harmonics, base_frequency, seed)
         text = excitation.trajectory_csv(result, rate, periods)
         parent = output.parent if str(output.parent) else Path(".")
-        write_outputs(parent, {output.name: text})
+        extra: dict[Path, str | bytes] = {}
+        if plot_file is not None:
+            extra[plot_file] = excitation.plot_trajectory(result, limits, robot.joint_names)
+        write_outputs(parent, {output.name: text}, extra)
         if not quiet:
             click.echo(
                 f"excitation for {robot.name}: {harmonics} harmonics of {base_frequency:g} Hz "

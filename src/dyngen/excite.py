@@ -326,3 +326,42 @@ def trajectory_csv(excitation: Excitation, rate: float, periods: int) -> str:
     table = np.hstack([t[:, None], q, qd, qdd])
     lines = [",".join(header)] + [",".join(repr(float(v)) for v in row) for row in table]
     return "\n".join(lines) + "\n"
+
+
+def plot_trajectory(excitation: Excitation, limits: JointLimits, names: tuple[str, ...]) -> bytes:
+    """PNG: q, q̇ and q̈ of each joint over one period, with its limits (dashed)."""
+    import io
+
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    shape = excitation.shape
+    t = np.linspace(0, shape.period, 2000)
+    q, qd, qdd = shape.states(excitation.coefficients, t)
+    n = shape.joints
+    figure, axes = plt.subplots(n, 3, figsize=(12, 1.7 * n + 0.8), sharex=True, squeeze=False)
+    for j in range(n):
+        rows = (
+            (q[:, j], (limits.lower[j], limits.upper[j]), "q"),
+            (qd[:, j], (-limits.velocity[j], limits.velocity[j]), "qd"),
+            (qdd[:, j], (-limits.acceleration[j], limits.acceleration[j]), "qdd"),
+        )
+        for k, (values, (lo, hi), label) in enumerate(rows):
+            axis = axes[j][k]
+            axis.plot(t, values, lw=0.9)
+            axis.axhline(lo, color="grey", ls="--", lw=0.7)
+            axis.axhline(hi, color="grey", ls="--", lw=0.7)
+            axis.set_ylabel(f"{label} {names[j]}")
+    for k in range(3):
+        axes[-1][k].set_xlabel("t [s]")
+    figure.suptitle(
+        f"excitation: condition number {excitation.condition:.3g} "
+        f"(random median {excitation.random_condition:.3g})"
+    )
+    figure.tight_layout()
+    buffer = io.BytesIO()
+    figure.savefig(buffer, format="png", dpi=90, metadata={"Software": None})
+    plt.close(figure)
+    return buffer.getvalue()
