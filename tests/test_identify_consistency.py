@@ -15,7 +15,7 @@ import numpy as np
 import pytest
 import yaml
 from click.testing import CliRunner
-from conftest import ROOT, load_module, run_generate
+from conftest import ROOT, load_module, run_generate, slow_unless_fast
 
 from dyngen.cli import main
 from dyngen.errors import InputError
@@ -127,7 +127,9 @@ def _case(tmp_path, name: str, drives: bool, noise: float = NOISE, seed: int = 0
 
 
 @pytest.mark.parametrize("drives", [False, True], ids=["as-published", "drives-toggled"])
-@pytest.mark.parametrize("name", ROBOTS)
+@pytest.mark.parametrize(
+    "name", [pytest.param(name, marks=slow_unless_fast(name)) for name in ROBOTS]
+)
 def test_consistent_file_loads_generates_and_fits(tmp_path, name, drives):
     has_drives = name == "puma560"
     robot, log, _ = _case(tmp_path, name, drives != has_drives)
@@ -150,6 +152,7 @@ def test_consistent_file_loads_generates_and_fits(tmp_path, name, drives):
     assert np.all(np.isfinite(module.inverse_dynamics(q, q, q)))
 
 
+@pytest.mark.slow
 def test_noise_free_log_is_reproduced_exactly(tmp_path):
     """Truth physical, no noise: the consistent fit is the truth's (where LS clamping was not).
 

@@ -2,7 +2,9 @@
 
 Exit status: 0 success; 1 invalid input (diagnostics on stderr, nothing written), a failed
 check, or stale outputs under --check;
-2 command-line usage error (Click); 3 internal error (a bug: please report it).
+2 command-line usage error (Click); 3 internal error (a bug: please report it);
+130 interrupted by Ctrl-C (SIGINT), 143 by SIGTERM (128 + the signal's number, as shells
+report it; no temporary file is left behind).
 """
 
 from __future__ import annotations
@@ -16,12 +18,21 @@ import click
 from . import __version__, pipeline
 from .emit import CODE_TARGETS, Target
 from .errors import Diagnostic, InputError
-from .load import load_robot
-from .pipeline import AUTO, GenerateConfig, generate_sources
+from .pipeline import AUTO, GenerateConfig
 
 EXIT_INVALID = 1
 EXIT_INTERNAL = 3
 EXIT_STALE = 1  # generate --check: outputs would change
+EXIT_INTERRUPTED = 128 + 2  # SIGINT, as shells report it
+EXIT_TERMINATED = 128 + 15  # SIGTERM
+
+
+class Terminated(BaseException):
+    """SIGTERM, raised in the main thread like KeyboardInterrupt so ``finally`` blocks run."""
+
+
+def _on_sigterm(signum, frame) -> None:
+    raise Terminated()
 
 
 def _report(diagnostics: list[Diagnostic]) -> None:
@@ -29,29 +40,81 @@ def _report(diagnostics: list[Diagnostic]) -> None:
         click.echo(str(d), err=True)
 
 
-def _run(action) -> None:
-    """Run ``action`` and map its outcome onto the exit status (the one place that does)."""
+def _run(action, writes: bool = True) -> None:
+    """Run ``action`` and map its outcome onto the exit status (the one place that does).
+
+    ``writes``: whether the command writes files, so that its error summary says that
+    nothing was written (``validate``, ``info`` and ``check`` never write, and say only how
+    many errors there were).
+    """
+    import signal
+    import threading
+
+    previous = None
+    if threading.current_thread() is threading.main_thread():
+        previous = signal.signal(signal.SIGTERM, _on_sigterm)
+    try:
+        _outcome(action, "; nothing was written" if writes else "")
+    finally:
+        if previous is not None:
+            signal.signal(signal.SIGTERM, previous)
+
+
+def _outcome(action, nothing_written: str) -> None:
     try:
         action()
+    except KeyboardInterrupt:
+        click.echo("\ndyngen: interrupted (Ctrl-C); no temporary file was left behind", err=True)
+        sys.exit(EXIT_INTERRUPTED)
+    except Terminated:
+        click.echo("dyngen: terminated (SIGTERM); no temporary file was left behind", err=True)
+        sys.exit(EXIT_TERMINATED)
     except InputError as exc:
         _report(exc.diagnostics)
         n = sum(d.severity == "error" for d in exc.diagnostics)
-        click.echo(f"dyngen: {n} error{'s' if n != 1 else ''}; nothing was written", err=True)
+        click.echo(f"dyngen: {n} error{'s' if n != 1 else ''}{nothing_written}", err=True)
         sys.exit(EXIT_INVALID)
-    except (click.exceptions.Exit, click.ClickException, SystemExit, KeyboardInterrupt):
+    except (click.exceptions.Exit, click.ClickException, SystemExit):
         raise
     except OSError as exc:  # the file system refused: a folder missing, a file in the way, no space
         where = f"{exc.filename}: " if exc.filename else ""
-        click.echo(f"dyngen: {where}{exc.strerror or exc}; nothing was written", err=True)
+        click.echo(f"dyngen: {where}{exc.strerror or exc}{nothing_written}", err=True)
         sys.exit(EXIT_INVALID)
     except Exception:  # a bug in dyngen, not in the input
         click.echo(traceback.format_exc(), err=True)
         click.echo(
             "dyngen: internal error (this is a bug in dyngen, not in your robot file); "
-            "please report it with the robot file and the message above. Nothing was written.",
+            "please report it with the robot file and the message above."
+            + (" Nothing was written." if nothing_written else ""),
             err=True,
         )
         sys.exit(EXIT_INTERNAL)
+
+
+def _prefix_option(command):
+    return click.option(
+        "--prefix",
+        default=None,
+        help="Name for a URDF robot whose <robot name> is not a C identifier.",
+    )(command)
+
+
+def _tree_options(command):
+    """--tip LINK and --lock JOINT=VALUE: which joints of a tree are the degrees of freedom."""
+    command = click.option(
+        "--lock",
+        "lock",
+        multiple=True,
+        metavar="JOINT=VALUE",
+        help="Hold a joint at VALUE (rad or m) instead of making it a degree of freedom (repeatable).",
+    )(command)
+    return click.option(
+        "--tip",
+        default=None,
+        metavar="LINK",
+        help="Degrees of freedom: only the movable joints from the base to LINK; the others are held "
+        "(their links stay as rigid mass).",
+    )(command)
 
 
 @click.group(context_settings={"help_option_names": ["-h", "--help"]})
@@ -66,7 +129,7 @@ def main() -> None:
 
 
 @main.command()
-@click.argument("robot_file", type=click.Path(dir_okay=False, path_type=Path))
+@click.argument("robot_file", type=click.Path(path_type=Path))
 @click.option(
     "--target",
     "-t",
@@ -112,6 +175,20 @@ def main() -> None:
     help="C trigonometry: inline (one vectorisable sincos of all angles, a few ulp of libm) or libm calls.",
 )
 @click.option(
+    "--frames",
+    "frames",
+    default=None,
+    metavar="F1,F2,…",
+    help="Frames that get pose, Jacobian and Jdot-qd functions: link names (link1… in a DH "
+    "table) or the robot file's 'frames'; default: the tip (the last link).",
+)
+@click.option(
+    "--derivatives",
+    is_flag=True,
+    help="Also write inverse_dynamics_derivatives, forward_dynamics_derivatives and "
+    "mass_matrix_inverse (large: about 12 000 operations for a 7-joint arm).",
+)
+@click.option(
     "--check",
     is_flag=True,
     help="Write nothing; exit 0 if the outputs are up to date, 1 if they would change (naming them).",
@@ -124,7 +201,13 @@ def main() -> None:
 )
 @click.option("--strict", is_flag=True, help="Treat warnings about the robot file as errors.")
 @click.option("--quiet", "-q", is_flag=True, help="Print nothing but problems.")
-@click.option("--verbose", "-v", is_flag=True, help="Print the time of every stage.")
+@click.option(
+    "--verbose",
+    "-v",
+    is_flag=True,
+    help="Print every stage as it starts (also in a log) and the time of each at the end.",
+)
+@_tree_options
 def generate(
     robot_file: Path,
     targets: tuple[str, ...],
@@ -133,11 +216,15 @@ def generate(
     method: str,
     precision: str,
     trig: str,
+    frames: str | None,
+    derivatives: bool,
     check: bool,
     depfile: Path | None,
     strict: bool,
     quiet: bool,
     verbose: bool,
+    tip: str | None,
+    lock: tuple[str, ...],
 ) -> None:
     """Write <name>_dynamics.h/.c (target c) and <name>_dynamics.py (target numpy).
 
@@ -153,18 +240,21 @@ def generate(
     def action() -> None:
         from . import files as output_files
 
-        loaded = _load(robot_file, strict)
+        loaded = _load(robot_file, strict, tip, lock, prefix)
         config = GenerateConfig(
             targets=tuple(Target(t) for t in targets) or CODE_TARGETS,
             prefix=prefix,
             method=method,
             precision=precision,
             trig=trig,
+            frames=None
+            if frames is None
+            else tuple(f.strip() for f in frames.split(",") if f.strip()),
+            derivatives=derivatives,
         )
-        stages = _stages(quiet)
+        stages = _stages(quiet, verbose)
         files, warnings = pipeline.generate(loaded.robot, config, stages)
-        if stages.report is not None:
-            click.echo("\r\033[K", err=True, nl=False)  # clear the progress line
+        _end_progress(stages)
         if verbose:
             click.echo(stages.summary(), err=True)
         _warn(warnings, strict)
@@ -193,87 +283,145 @@ def generate(
 
 
 @main.command()
-@click.argument("robot_file", type=click.Path(dir_okay=False, path_type=Path))
+@click.argument("robot_file", type=click.Path(path_type=Path))
 @click.option("--strict", is_flag=True, help="Treat warnings as errors.")
-def validate(robot_file: Path, strict: bool) -> None:
+@_prefix_option
+@_tree_options
+def validate(
+    robot_file: Path, strict: bool, prefix: str | None, tip: str | None, lock: tuple[str, ...]
+) -> None:
     """Check a robot description and print a one-line summary."""
 
     def action() -> None:
         from .derive import derive
 
-        robot = _load(robot_file, strict).robot
+        robot = _load(robot_file, strict, tip, lock, prefix).robot
         _warn(pipeline.mass_matrix_warnings(robot, derive(robot)), strict)
-        joints = "".join("R" if link.joint.value == "revolute" else "P" for link in robot.links)
+        joints = "".join("R" if joint.value == "revolute" else "P" for joint in robot.joints)
+        form = f"{robot.convention.value} DH" if robot.convention.is_dh else "joint frames"
         click.echo(
-            f"{robot_file}: {robot.name}: {robot.dof} DOF ({joints}), {robot.convention.value} DH, "
+            f"{robot_file}: {robot.name}: {robot.dof} DOF ({joints}), {form}, "
             f"total mass {robot.total_mass:.6g} kg"
         )
 
-    _run(action)
+    _run(action, writes=False)
 
 
 @main.command()
-@click.argument("robot_file", type=click.Path(dir_okay=False, path_type=Path))
+@click.argument("robot_file", type=click.Path(path_type=Path))
 @click.option(
     "--base-parameters", "base", is_flag=True, help="List the base parameters and their count."
 )
 @click.option("--timings", is_flag=True, help="Show the derivation time per stage.")
 @click.option("--json", "as_json", is_flag=True, help="Print the information as JSON, for scripts.")
 @click.option("--strict", is_flag=True, help="Treat warnings as errors.")
-def info(robot_file: Path, base: bool, timings: bool, as_json: bool, strict: bool) -> None:
+@_prefix_option
+@_tree_options
+def info(
+    robot_file: Path,
+    base: bool,
+    timings: bool,
+    as_json: bool,
+    strict: bool,
+    prefix: str | None,
+    tip: str | None,
+    lock: tuple[str, ...],
+) -> None:
     """Show the robot as a table and what each generated function costs."""
 
     def action() -> None:
         import json
 
         from .pipeline import code_unit
-        from .progress import Stages
         from .report import format_info, robot_info
 
-        robot = _load(robot_file, strict).robot
-        stages = Stages()
+        robot = _load(robot_file, strict, tip, lock, prefix).robot
+        stages = _stages(quiet=False)
         unit = code_unit(robot, GenerateConfig(targets=()), stages)  # counts only, no source
+        _end_progress(stages)
         data = robot_info(robot, unit, stages.times if timings else None, base)
         click.echo(json.dumps(data, indent=2) if as_json else format_info(data))
 
-    _run(action)
+    _run(action, writes=False)
 
 
 @main.command()
-@click.argument("robot_file", type=click.Path(dir_okay=False, path_type=Path))
+@click.argument("robot_file", type=click.Path(path_type=Path))
 @click.option(
     "--states",
     default=20,
     show_default=True,
     type=click.IntRange(min=1),
-    help="Random states to compare at.",
+    help="How many random states (q, qd, qdd) to compare at.",
 )
-@click.option("--seed", default=0, show_default=True, help="Seed of the random states.")
-def check(robot_file: Path, states: int, seed: int) -> None:
+@click.option(
+    "--seed",
+    default=0,
+    show_default=True,
+    help="Seed of the random states (the same seed gives the same states).",
+)
+@click.option("--json", "as_json", is_flag=True, help="Print the verdicts as JSON, for scripts.")
+@_prefix_option
+@_tree_options
+def check(
+    robot_file: Path,
+    states: int,
+    seed: int,
+    as_json: bool,
+    prefix: str | None,
+    tip: str | None,
+    lock: tuple[str, ...],
+) -> None:
     """Compile the generated C here and compare it with the independent numeric Lagrangian.
 
-    Prints the worst error of every function and PASS or FAIL; exit status 0 or 1.
+    Prints the worst error of every function (the regressors through Y pi = tau and
+    Yb beta = tau) and PASS or FAIL; exit status 0 or 1.
     """
 
     def action() -> None:
-        from .check import CompileError, check_robot
+        import json
 
-        robot = _load(robot_file, False).robot
-        sources = generate_sources(robot, GenerateConfig(targets=(Target.C,)))
+        from .check import CompileError, check_robot
+        from .emit import render
+        from .frontend import is_urdf
+        from .robot_file import write_robot_yaml
+
+        robot = _load(robot_file, False, tip, lock, prefix).robot
+        stages = _stages(quiet=False)
+        unit = pipeline.code_unit(robot, GenerateConfig(targets=(Target.C,)), stages)
+        with stages.stage("emit (c)"):
+            sources = render(Target.C, unit)
+        text = None  # the reference reads YAML: give it the model as robot_file writes it
+        if tip is not None or lock or is_urdf(robot_file, robot_file.read_bytes()):
+            text = write_robot_yaml(robot)
+        base = unit.base.values if unit.base is not None else None
         try:
-            result = check_robot(robot_file, robot, sources, states, seed)
+            with stages.stage("compile and compare"):
+                result = check_robot(
+                    robot_file,
+                    robot,
+                    sources,
+                    states,
+                    seed,
+                    text,
+                    base_values=base,
+                    standard_values=unit.standard,
+                )
         except CompileError as exc:
+            _end_progress(stages)
             click.echo(f"dyngen check: the generated code does not compile here:\n{exc}", err=True)
             sys.exit(EXIT_INVALID)
-        click.echo(result.format())
+        _end_progress(stages)
+        _report(list(unit.warnings))
+        click.echo(json.dumps(result.as_json(), indent=2) if as_json else result.format())
         if not result.passed:
             sys.exit(EXIT_INVALID)
 
-    _run(action)
+    _run(action, writes=False)
 
 
 @main.command()
-@click.argument("robot_file", type=click.Path(dir_okay=False, path_type=Path))
+@click.argument("robot_file", type=click.Path(path_type=Path))
 @click.option(
     "--q",
     "q_text",
@@ -288,33 +436,104 @@ def check(robot_file: Path, states: int, seed: int) -> None:
     type=click.Path(dir_okay=False, path_type=Path),
     default=Path("robot.png"),
     show_default=True,
-    help="PNG file to write.",
+    help="Picture to write; its suffix picks the format: .png, .svg, .pdf, .jpg or .jpeg.",
 )
-def show(robot_file: Path, q_text: str | None, output: Path) -> None:
+@_prefix_option
+@_tree_options
+def show(
+    robot_file: Path,
+    q_text: str | None,
+    output: Path,
+    prefix: str | None,
+    tip: str | None,
+    lock: tuple[str, ...],
+) -> None:
     """Draw the chain at a configuration: links, frames, joint axes, centres of mass, gravity."""
+    from .show import output_format
+
+    try:
+        output_format(output)
+    except ValueError as exc:
+        raise click.BadParameter(str(exc), param_hint="--output") from exc
 
     def action() -> None:
         from .show import show as draw
 
         try:
-            path = draw(robot_file, q_text, output)
+            robot = _load(robot_file, False, tip, lock, prefix).robot
+            path = draw(robot_file, q_text, output, robot)
         except ValueError as exc:
             raise click.BadParameter(str(exc), param_hint="--q") from exc
         except ImportError as exc:
-            click.echo(f"dyngen show: {exc}", err=True)
+            click.echo(f"dyngen: {exc}", err=True)
             sys.exit(EXIT_INVALID)
         click.echo(f"wrote {path}", err=True)
 
     _run(action)
 
 
-def _stages(quiet: bool):
-    """Stage timing, with a progress line on stderr only when it is a terminal (never in scripts)."""
+@main.command()
+@click.argument("robot_file", type=click.Path(path_type=Path))
+@click.option(
+    "--output",
+    "-o",
+    "output",
+    required=True,
+    type=click.Path(dir_okay=False, path_type=Path),
+    help="Robot YAML file to write (joint-frame form for a URDF).",
+)
+@click.option("--strict", is_flag=True, help="Treat warnings as errors.")
+@_prefix_option
+@_tree_options
+def convert(
+    robot_file: Path,
+    output: Path,
+    strict: bool,
+    prefix: str | None,
+    tip: str | None,
+    lock: tuple[str, ...],
+) -> None:
+    """Write ROBOT_FILE (a URDF, or a robot YAML file) as an equivalent robot YAML file.
+
+    Fixed joints are merged and held joints folded in as dyngen models them, so the YAML
+    generates the same code; add motors, friction and runtime parameters to it by hand.
+    """
+
+    def action() -> None:
+        from . import files as output_files
+        from .robot_file import write_robot_yaml
+
+        robot = _load(robot_file, strict, tip, lock, prefix).robot
+        options = " ".join([f"--tip {tip}"] * (tip is not None) + [f"--lock {x}" for x in lock])
+        header = f"written by dyngen convert from {robot_file.name}" + (
+            f" ({options})" if options else ""
+        )
+        header += "".join(f"\n{note}" for note in robot.notes)
+        text = write_robot_yaml(robot, header)
+        changed = output_files.write_outputs(output.parent, {output.name: text})
+        click.echo(f"{'wrote' if changed else 'unchanged'} {output}", err=True)
+
+    _run(action)
+
+
+def _stages(quiet: bool, verbose: bool = False):
+    """Stage timing with live progress on stderr: one self-overwriting line when stderr is a
+    terminal, one line per stage with ``-v`` elsewhere (a log), nothing in scripts otherwise."""
     from .progress import Stages
 
-    if quiet or not sys.stderr.isatty():
+    if quiet:
         return Stages()
-    return Stages(lambda name: click.echo(f"\r\033[Kdyngen: {name}...", err=True, nl=False))
+    if sys.stderr.isatty():
+        return Stages(lambda name: click.echo(f"\r\033[Kdyngen: {name}...", err=True, nl=False))
+    if verbose:
+        return Stages(lambda name: click.echo(f"dyngen: {name}...", err=True))
+    return Stages()
+
+
+def _end_progress(stages) -> None:
+    """Clear the terminal's progress line (a log's lines stay)."""
+    if stages.report is not None and sys.stderr.isatty():
+        click.echo("\r\033[K", err=True, nl=False)
 
 
 def _warn(warnings: list[Diagnostic], strict: bool) -> None:
@@ -329,8 +548,19 @@ def _warn(warnings: list[Diagnostic], strict: bool) -> None:
     _report(warnings)
 
 
-def _load(robot_file: Path, strict: bool):
-    loaded = load_robot(robot_file)
+def _load(
+    robot_file: Path,
+    strict: bool,
+    tip: str | None = None,
+    lock: tuple[str, ...] = (),
+    prefix: str | None = None,
+):
+    """The robot of a URDF or robot YAML file (see :mod:`dyngen.frontend`); warnings reported."""
+    from .frontend import load_robot_file, parse_lock
+
+    loaded = load_robot_file(
+        robot_file, str(robot_file), tip, parse_lock(lock, str(robot_file)), prefix
+    )
     if strict and loaded.warnings:
         raise InputError(
             [
@@ -343,8 +573,8 @@ def _load(robot_file: Path, strict: bool):
 
 
 @main.command()
-@click.argument("robot_file", type=click.Path(dir_okay=False, path_type=Path))
-@click.argument("log_file", type=click.Path(dir_okay=False, path_type=Path))
+@click.argument("robot_file", type=click.Path(path_type=Path))
+@click.argument("log_file", type=click.Path(path_type=Path))
 @click.option(
     "--output",
     "-o",

@@ -16,8 +16,8 @@ chance); group the terms by their joint-dependent factor and factor each group's
 coefficient (m₂ (a₂ − 0.4), not 0.2 m₂ (5 a₂ − 2)). C is simplified per Christoffel
 coefficient of q̇_k, T per velocity monomial q̇_i q̇_j.
 
-Unlike ``sympy.trigsimp``, which searches and took 10-70 s for a 3-DOF arm, the
-linearisation is a single pass, linear in the number of terms, and always finishes: its
+Unlike ``sympy.trigsimp``, which searches (tens of seconds for a 3-DOF arm:
+bench/results/design.md), the linearisation is a single pass, linear in the number of terms, and always finishes: its
 result is exact and independent of the machine, so no time limit is needed (the size
 limit is the number of joints). Squares come out as double angles: s₂² is written
 ½ − ½ cos 2q₂, and c₂ s₂₃ as ½ (sin(2q₂ + q₃) + s₃).
@@ -33,7 +33,7 @@ least absolutely) are dropped as round-off. In the documents, fractions with a s
 terminating decimal expansion are printed as decimals (9.81, not 981/100); the others
 stay fractions (398/75), so the printed equations are exact too.
 
-SymPy is an optional dependency (``pip install 'dyngen[equations]'``), imported only here.
+SymPy is a core dependency, imported only here (never by the derivation).
 """
 
 from __future__ import annotations
@@ -57,7 +57,10 @@ RESIDUE = 1e-12  #: floating coefficients below this (relative, and absolute) ar
 DECIMAL_DIGITS = 12  #: fractions that terminate within this many digits are printed as decimals
 LINE_WIDTH = 90  #: characters of LaTeX per line before a long element is broken
 
-_MISSING_SYMPY = "closed-form output needs sympy: pip install 'dyngen[equations]'"
+_MISSING_SYMPY = (
+    "closed-form output needs sympy, one of dyngen's dependencies, which is not installed "
+    "here: pip install 'sympy>=1.12,<1.15' (or reinstall dyngen with pip install .)"
+)
 
 SymPyExpr = Any  # sympy.Expr; SymPy is imported lazily
 
@@ -662,8 +665,37 @@ class _Printer:
         kinetic_lines = self._kinetic()
 
         standard = robot.convention is Convention.STANDARD
+        frame_rows = []
+        if robot.convention is Convention.FRAMES:
+            for i, (link, (k, multiplier, offset)) in enumerate(
+                zip(robot.links, robot.coordinates, strict=True)
+            ):
+                assert link.frame is not None
+                variable = self.latex(c.q[k])
+                if multiplier != 1.0 or offset != 0.0:
+                    variable = f"{self.number(multiplier)} {variable}" + (
+                        f" + {self.number(offset)}" if offset else ""
+                    )
+                parent = robot.parents[i]
+                frame_rows.append(
+                    {
+                        "index": str(i + 1),
+                        "parent": str(parent + 1) if parent >= 0 else "0",
+                        "joint": "R" if link.joint is JointType.REVOLUTE else "P",
+                        "variable": variable,
+                        "xyz": r"\left("
+                        + ", ".join(self.number(x) for x in link.frame.translation)
+                        + r"\right)",
+                        "rpy": r"\left("
+                        + ", ".join(self.number(x) for x in link.frame.rpy)
+                        + r"\right)",
+                        "axis": r"\left("
+                        + ", ".join(self.number(x) for x in link.frame.axis)
+                        + r"\right)",
+                    }
+                )
         dh_rows = []
-        for i, link in enumerate(robot.links):
+        for i, link in enumerate(robot.links if robot.convention.is_dh else ()):
             variable = self.latex(c.q[i])
             revolute = link.joint is JointType.REVOLUTE
             dh_rows.append(
@@ -728,6 +760,7 @@ class _Printer:
                 "R" if lk.joint is JointType.REVOLUTE else "P" for lk in robot.links
             ),
             "standard": standard,
+            "frame_rows": frame_rows,
             "gravity": self.matrix([[self.number(x)] for x in robot.gravity]),
             "dh_rows": dh_rows,
             "link_rows": link_rows,

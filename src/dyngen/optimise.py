@@ -97,7 +97,8 @@ class Program:
                 for a in term.args:
                     walk(a)
 
-        for statement in (*self.assigns, *self.stores):
+        statements: tuple[Assign | Store, ...] = (*self.assigns, *self.stores)
+        for statement in statements:
             walk(statement.term)
         return tuple(frozenset(k) for k in kinds)
 
@@ -129,21 +130,23 @@ class Program:
 
         Deterministic: a pure function of the program. The NumPy target prints
         :attr:`assigns` instead, whose statements are trees: fewer, longer lines cost
-        Python less. Measured on the Panda (gcc 12 -O3 -march=native, instructions per
-        call, before → after): τ 854 → 764, C 2249 → 2070, C q̇ + G 873 → 793.
+        Python less. What the order saves: bench/results/design.md.
         """
         assigns, stores = _split_for_registers(self.assigns, self.stores)
         statements: list[Assign | Store] = [*assigns, *stores]
         reads = [_operands(s.term, []) for s in statements]
         ranks = [list(range(len(statements)))]
-        for from_last_store, last_operand_first, largest_first in (
+        tie_breaks: tuple[tuple[bool, bool, bool], ...] = (
             (False, False, False),
             (False, True, False),
             (True, False, False),
             (True, True, False),
             (False, False, True),
             (True, False, True),
-        ):
+        )
+        if len(statements) > MANY_STATEMENTS:  # big trees' regressors: one candidate more only
+            tie_breaks = tie_breaks[:1]
+        for from_last_store, last_operand_first, largest_first in tie_breaks:
             ranks.append(
                 _postorder_rank(
                     statements, reads, from_last_store, last_operand_first, largest_first
@@ -153,6 +156,12 @@ class Program:
         best = min(orders, key=lambda order: _spill_count(order, reads))
         return _keep_sum_and_difference_products([statements[k] for k in best])
 
+
+#: Above this many statements a function is ordered with two candidates instead of seven:
+#: the scheduling time grows faster than the program, and such functions (the regressors of
+#: trees with 15+ joints) are not the ones a controller calls at kHz rates. The bundled
+#: robots' largest function (the Panda's regressor) has 1476.
+MANY_STATEMENTS = 3000
 
 Operand = int | Input | Trig  # a temporary (by index) or a value that lives in memory
 
@@ -305,9 +314,9 @@ def _keep_sum_and_difference_products(
 
     In GNU C mode gcc contracts a product across statements when every reader adds or
     subtracts it: the pair becomes two fused operations on p's two factors and q, three
-    values still live, and each then costs a register copy (without this rewrite, the
-    Panda's τ with gcc 12: 747 instructions per call under -std=c99, 766 in GNU C; with
-    it, 741 in both). A reader that is a call keeps the product; p·1 + q
+    values still live, and each then costs a register copy (without this rewrite GNU C
+    builds run more instructions than -std=c99 ones; with it both run the same number:
+    bench/results/design.md). A reader that is a call keeps the product; p·1 + q
     rounds exactly as p + q, and the product dies there, so the fused operation overwrites
     it in place. (The off-diagonal pairs ω_x ω_y ± ω̇_z of Khalil's U = S(ω̇) + S(ω)² in
     the Newton-Euler pass are this pattern.)
@@ -322,12 +331,11 @@ def _keep_sum_and_difference_products(
 
     def walk(term: Term, position: int, parent: Op | None) -> None:
         if isinstance(term, Temp) and term.index in products:
-            plain_sum = (
+            if (
                 parent is not None
                 and parent.op in (ADD, SUB)
                 and not any(isinstance(a, Op) and a.op == MUL for a in parent.args)
-            )
-            if plain_sum:
+            ):  # a plain sum
                 uses.setdefault(term.index, []).append((position, parent))
             else:
                 disqualified.add(term.index)

@@ -2,15 +2,23 @@
 
 from __future__ import annotations
 
+import difflib
 from dataclasses import dataclass
 
 from .derive import Dynamics, Method, derive
 from .derive.base import BaseParameters, base_parameters
 from .derive.regressor import parameter_names, standard_parameters
 from .emit import CodeUnit, Target, render
-from .errors import Diagnostic
+from .errors import Diagnostic, InputError
 from .expr import ancestors, evaluate, evaluate_batch
-from .functions import SCALAR, generate_functions
+from .functions import (
+    DERIVATIVE_FUNCTIONS,
+    FUNCTIONS,
+    SCALAR,
+    Function,
+    frame_functions,
+    generate_functions,
+)
 from .model import Robot
 from .progress import NO_STAGES, Stages
 
@@ -26,10 +34,68 @@ class GenerateConfig:
     method: str = AUTO  # "auto": per function, the route giving the fewest operations
     precision: str = "double"  # of the C target: "double" or "float"
     trig: str = "inline"  # of the C target: "inline" sincos helper or "libm" calls
+    frames: tuple[str, ...] | None = None  # frames with pose/Jacobian functions (None: the tip)
+    derivatives: bool = False  # also ∂τ/∂(q, q̇), ∂q̈/∂(q, q̇) and B⁻¹ (large: opt-in)
 
 
-def methods_for(method: str) -> list[Method]:
-    return list(Method) if method == AUTO else [Method(method)]
+def frame_symbol(name: str) -> str:
+    """A frame's name as it appears in C symbols: letters, digits and '_' (others become '_')."""
+    text = "".join(c if c.isascii() and (c.isalnum() or c == "_") else "_" for c in name)
+    return text if text and not text[0].isdigit() else f"_{text}"
+
+
+def function_specs(
+    robot: Robot, frames: tuple[str, ...] | None, derivatives: bool = False
+) -> list[Function]:
+    """Every function to generate: the dynamics, their derivatives, and the frames' kinematics.
+
+    ``frames`` names link frames (``link1``… or the links' names) or the robot file's
+    ``frames``; None selects the tip, the last link. An unknown name is an input error.
+    """
+    from .derive.frames import frame_names
+
+    known = frame_names(robot)
+    chosen = list(frames) if frames is not None else [robot.link_name(len(robot.links) - 1)]
+    problems = []
+    for name in chosen:
+        if name not in known:
+            close = difflib.get_close_matches(name, known, n=1, cutoff=0.6)
+            hint = f"; did you mean '{close[0]}'?" if close else f" (frames: {', '.join(known)})"
+            problems.append(
+                Diagnostic(robot.source, 1, 1, "--frames", f"no frame named {name!r}{hint}")
+            )
+    symbols: dict[str, str] = {}
+    for name in dict.fromkeys(chosen):
+        symbol = frame_symbol(name)
+        if symbol in symbols:
+            problems.append(
+                Diagnostic(
+                    robot.source,
+                    1,
+                    1,
+                    "--frames",
+                    f"frames {symbols[symbol]!r} and {name!r} would both be called {symbol!r} in C",
+                )
+            )
+        symbols[symbol] = name
+    if problems:
+        raise InputError(problems)
+    specs = [*FUNCTIONS, *(DERIVATIVE_FUNCTIONS if derivatives else ())]
+    for symbol, name in symbols.items():
+        specs += frame_functions(name, symbol)
+    return specs
+
+
+#: ``--method auto`` derives by both routes up to this many coordinates; beyond, the
+#: Lagrangian route (O(n⁴) terms before folding) never gives the fewer operations and
+#: only costs time (Baxter's 17: 2.3 s), so the recursive route alone is taken.
+AUTO_LAGRANGE_DOF = 8
+
+
+def methods_for(method: str, dof: int = 0) -> list[Method]:
+    if method != AUTO:
+        return [Method(method)]
+    return list(Method) if dof <= AUTO_LAGRANGE_DOF else [Method.RECURSIVE]
 
 
 def identification_model(
@@ -53,7 +119,7 @@ def identification_model(
 def code_unit(robot: Robot, config: GenerateConfig, stages: Stages = NO_STAGES) -> CodeUnit:
     """Derive, find the base parameters and schedule every function (no text yet)."""
     derivations = []
-    for method in methods_for(config.method):
+    for method in methods_for(config.method, robot.dof):
         with stages.stage(f"derive ({method.value})"):
             derivations.append(derive(robot, method))
     recursive = next((d for d in derivations if d.regressor is not None), None)
@@ -63,13 +129,31 @@ def code_unit(robot: Robot, config: GenerateConfig, stages: Stages = NO_STAGES) 
     with stages.stage("base parameters"):
         pi, base = identification_model(robot, recursive)
     with stages.stage("check the mass matrix"):
-        warnings = mass_matrix_warnings(robot, recursive)
+        pivots = singular_pivots(robot, recursive)
+        warnings = mass_matrix_warnings(robot, recursive, pivots)
+        singular = structurally_singular_joint(robot, recursive, pivots)
+    omitted = (
+        {}
+        if singular is None
+        else {
+            "forward_dynamics": f"B(q) is structurally singular: joint {singular + 1} moves no "
+            "inertia at any configuration (check the masses and inertias from link "
+            f"{robot.coordinate_links[singular] + 1} on)"
+        }
+    )
     with stages.stage("optimise (schedule programs)"):
         progress = (
             None if stages.report is None else (lambda name: stages.report(f"optimise: {name}"))
         )
         functions = tuple(
-            generate_functions(derivations, base, fallback=recursive, progress=progress)
+            generate_functions(
+                derivations,
+                base,
+                fallback=recursive,
+                progress=progress,
+                specs=function_specs(robot, config.frames, config.derivatives),
+                omit=frozenset(omitted),
+            )
         )
     if Target.C in config.targets:
         with stages.stage("optimise (C statement order)"):
@@ -87,6 +171,7 @@ def code_unit(robot: Robot, config: GenerateConfig, stages: Stages = NO_STAGES) 
         base=base,
         warnings=tuple(warnings),
         trig=config.trig,
+        omitted=tuple(sorted(omitted.items())),
     )
 
 
@@ -114,17 +199,26 @@ SINGULARITY_SAMPLES = 5
 SINGULARITY_TOLERANCE = 1e-12  # pivot of B relative to its largest diagonal element
 
 
-def mass_matrix_warnings(robot: Robot, dynamics: Dynamics) -> list[Diagnostic]:
-    """A warning when B(q) is singular at one of a few seeded random configurations.
+@dataclass(frozen=True)
+class SingularPivot:
+    """Joint ``joint`` (0-based) has pivot D_j ≤ 1e-12 max B_ii of B = L D Lᵀ at ``q``."""
 
-    B = L D Lᵀ numerically; a pivot D_j ≤ 1e-12 max B_ii means joint j moves (almost)
-    nothing with inertia there, so forward dynamics is undefined.
+    joint: int
+    q: tuple[float, ...]
+
+
+def singular_pivots(robot: Robot, dynamics: Dynamics) -> list[SingularPivot | None]:
+    """Per seeded random configuration, the first (near-)zero pivot of B(q), or None.
+
+    B = L D Lᵀ numerically: D_j = B_jj − Σ_{k<j} L_jk² D_k; a pivot D_j ≤ 1e-12 max B_ii
+    means joint j moves (almost) nothing with inertia there, so forward dynamics is undefined.
     """
     import random
 
     rng = random.Random(0)
     flat = [e for row in dynamics.mass_matrix for e in row]
     n = robot.dof
+    result: list[SingularPivot | None] = []
     for _ in range(SINGULARITY_SAMPLES):
         values = {s.value: rng.uniform(-3.0, 3.0) for s in dynamics.symbols.q}
         values.update(
@@ -133,29 +227,74 @@ def mass_matrix_warnings(robot: Robot, dynamics: Dynamics) -> list[Diagnostic]:
                 for s, p in zip(dynamics.symbols.params, robot.parameters, strict=True)
             }
         )
+        q = tuple(values[s.value] for s in dynamics.symbols.q)
         v = evaluate(flat, values)
         b = [v[i * n : (i + 1) * n] for i in range(n)]
         scale = max(max(abs(b[i][i]) for i in range(n)), 1e-300)
         low = [[0.0] * n for _ in range(n)]
         d = [0.0] * n
+        found = None
         for j in range(n):
             d[j] = b[j][j] - sum(low[j][k] ** 2 * d[k] for k in range(j))
             if d[j] <= SINGULARITY_TOLERANCE * scale:
-                link = robot.links[j]
-                q = ", ".join(f"{values[s.value]:.3g}" for s in dynamics.symbols.q)
-                return [
-                    Diagnostic(
-                        robot.source,
-                        *link.location,
-                        f"links[{j}]",
-                        f"the mass matrix B(q) is singular at q = [{q}]: joint {j + 1} moves too little inertia "
-                        "(forward dynamics is undefined there; check the masses and inertias from this link on)",
-                        "warning",
-                    )
-                ]
+                found = SingularPivot(j, q)
+                break
             for i in range(j + 1, n):
                 low[i][j] = (b[i][j] - sum(low[i][k] * low[j][k] * d[k] for k in range(j))) / d[j]
-    return []
+        result.append(found)
+    return result
+
+
+def structurally_singular_joint(
+    robot: Robot, dynamics: Dynamics, pivots: list[SingularPivot | None] | None = None
+) -> int | None:
+    """The joint (0-based) at which B(q) is singular at every configuration, or None.
+
+    Decided once, from the model, for every route and target: B is structurally singular
+    when the recursive route's L D Lᵀ meets a pivot that folds to exactly 0 (its B has exact
+    structural zeros), or when B is numerically singular at every one of the seeded random
+    configurations (a rank drop at random q happens with probability 0 unless it holds for
+    all q; this also catches a route whose B_jj is identically zero without folding to 0,
+    such as the Lagrangian's 0.35 (t² + …) − 0.35 (…) of a point mass on its joint's axis).
+    Then no route may write forward dynamics.
+    """
+    pivots = singular_pivots(robot, dynamics) if pivots is None else pivots
+    if pivots and all(p is not None for p in pivots):
+        return min(p.joint for p in pivots if p is not None)
+    if dynamics.forward_dynamics is None:
+        first = next((p for p in pivots if p is not None), None)
+        return first.joint if first is not None else robot.dof - 1
+    return None
+
+
+def mass_matrix_warnings(
+    robot: Robot, dynamics: Dynamics, pivots: list[SingularPivot | None] | None = None
+) -> list[Diagnostic]:
+    """A warning when B(q) is singular at one of a few seeded random configurations."""
+    pivots = singular_pivots(robot, dynamics) if pivots is None else pivots
+    first = next((p for p in pivots if p is not None), None)
+    if first is None:
+        return []
+    j = first.joint
+    index = robot.coordinate_links[j]  # coordinate j moves link `index`
+    link = robot.links[index]
+    q = ", ".join(f"{x:.3g}" for x in first.q)
+    left_out = (
+        "; forward_dynamics is left out"
+        if structurally_singular_joint(robot, dynamics, pivots) is not None
+        else ""
+    )
+    return [
+        Diagnostic(
+            robot.source,
+            *link.location,
+            f"links[{index}]",
+            f"the mass matrix B(q) is singular at q = [{q}]: joint {j + 1} moves too little inertia "
+            "(forward dynamics is undefined there; check the masses and inertias from this link on)"
+            + left_out,
+            "warning",
+        )
+    ]
 
 
 @dataclass(frozen=True)
@@ -214,4 +353,4 @@ def identification_problem(robot: Robot) -> IdentificationModel:
             "the regressor depends on runtime parameters (kinematic or gravity values given as "
             "parameters): identify needs them as numbers"
         )
-    return IdentificationModel(robot, tuple(parameter_names(robot.dof)), tuple(pi), base, dynamics)
+    return IdentificationModel(robot, tuple(parameter_names(robot)), tuple(pi), base, dynamics)

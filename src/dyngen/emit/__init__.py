@@ -7,6 +7,7 @@ pure function of the model and the dyngen version: no dates, no host names, stab
 
 from __future__ import annotations
 
+import re
 from dataclasses import dataclass
 from enum import Enum
 from importlib import resources
@@ -17,9 +18,20 @@ from .. import __version__
 from ..derive.base import BaseParameters
 from ..derive.regressor import parameter_names
 from ..errors import Diagnostic
-from ..functions import BASE_REGRESSOR, INPUTS, MATRIX, REGRESSOR, SCALAR, GeneratedFunction
+from ..functions import (
+    BASE_REGRESSOR,
+    INPUTS,
+    JACOBIAN,
+    MATRIX,
+    POSE,
+    REGRESSOR,
+    SCALAR,
+    SPATIAL,
+    Function,
+    GeneratedFunction,
+)
 from ..model import Parameter, Robot
-from .printers import CPrinter, NumpyPrinter
+from .printers import CPrinter, NumpyPrinter, UfuncPrinter
 
 
 class Target(str, Enum):
@@ -45,6 +57,7 @@ class CodeUnit:
     base: BaseParameters | None = None  # its base parameters, when they exist
     warnings: tuple[Diagnostic, ...] = ()  # what only the derived model reveals
     trig: str = "inline"  # C only: "inline" (the generated sincos helper) or "libm"
+    omitted: tuple[tuple[str, str], ...] = ()  # (function, why it is left out), for every target
 
 
 _TEMPLATES = {
@@ -68,6 +81,35 @@ def _angle_array(angles) -> str | None:
     return first.array if first.index == 0 else f"{first.array} + {first.index}"
 
 
+def output_size(prefix: str, kind: str) -> str:
+    """The length of an output array of ``kind``, as a C expression of the header's macros."""
+    p = prefix.upper()
+    return {
+        MATRIX: f"{p}_DOF * {p}_DOF",
+        REGRESSOR: f"{p}_DOF * {p}_NUM_STANDARD_PARAMETERS",
+        BASE_REGRESSOR: f"{p}_DOF * {p}_NUM_BASE_PARAMETERS",
+        POSE: "16",
+        JACOBIAN: f"6 * {p}_DOF",
+        SPATIAL: "6",
+    }.get(kind, f"{p}_DOF")
+
+
+def output_shape(spec: Function, dof: int, standard: int, base: int) -> str:
+    """The NumPy shape of one state's output, as Python source (a pair stacks as (2 N, N))."""
+    if spec.kind == SCALAR:
+        return "()"
+    if spec.second_output is not None:
+        return f"({2 * dof}, DOF)"
+    return {
+        MATRIX: f"(DOF, {dof})",
+        REGRESSOR: f"(DOF, {standard})",
+        BASE_REGRESSOR: f"(DOF, {base})",
+        POSE: "(4, 4)",
+        JACOBIAN: "(6, DOF)",
+        SPATIAL: "(6,)",
+    }.get(spec.kind, "(DOF,)")
+
+
 def c_signature(prefix: str, real: str, f: GeneratedFunction) -> str:
     """The C prototype of a generated function (without the trailing semicolon)."""
     p = prefix.upper()
@@ -75,13 +117,9 @@ def c_signature(prefix: str, real: str, f: GeneratedFunction) -> str:
     name = f"{prefix}_{f.spec.name}"
     if f.spec.kind == SCALAR:
         return f"{real} {name}({', '.join(args)})"
-    columns = {
-        MATRIX: f"{p}_DOF",
-        REGRESSOR: f"{p}_NUM_STANDARD_PARAMETERS",
-        BASE_REGRESSOR: f"{p}_NUM_BASE_PARAMETERS",
-    }.get(f.spec.kind)
-    size = f"{p}_DOF * {columns}" if columns else f"{p}_DOF"
-    return f"void {name}({', '.join([*args, f'{real} {f.spec.output}[{size}]'])})"
+    size = output_size(prefix, f.spec.kind)
+    outputs = [f"{real} {output}[{size}]" for output in f.spec.outputs]
+    return f"void {name}({', '.join([*args, *outputs])})"
 
 
 def _environment() -> jinja2.Environment:
@@ -120,13 +158,19 @@ def render(target: Target, unit: CodeUnit) -> dict[str, str]:
         "real": unit.precision,
         "parameters": unit.robot.parameters,
         "c_signature": lambda f: c_signature(unit.prefix, unit.precision, f),
+        "output_shape": lambda spec: output_shape(
+            spec, unit.robot.dof, len(unit.standard), unit.base.count if unit.base else 0
+        ),
         "literal": printer.literal,
         "trig": unit.trig,
+        "kernel": UfuncPrinter().kernel,
+        "omitted": dict(unit.omitted),
+        "linking_note": lambda calls: linking_note(unit, calls),
         "angle_array": _angle_array,
         "standard": unit.standard,
-        "standard_names": parameter_names(unit.robot.dof),
+        "standard_names": parameter_names(unit.robot),
         "base": unit.base,
-        "base_lines": unit.base.describe(parameter_names(unit.robot.dof)) if unit.base else [],
+        "base_lines": unit.base.describe(parameter_names(unit.robot)) if unit.base else [],
         "dof": unit.robot.dof,
         "files": _file_map(unit.prefix),
         "source_name": unit.robot.source.replace("\\", "/").rsplit("/", 1)[-1],
@@ -136,15 +180,72 @@ def render(target: Target, unit: CodeUnit) -> dict[str, str]:
         ),
     }
     env.filters["literal"] = printer.literal
-    files = {}
-    for template, name in _TEMPLATES[target]:
-        files[name.format(prefix=unit.prefix)] = env.get_template(template).render(context)
-    return files
+    rendered = {}
+    # the C source first: the header's linking note lists the libm functions it calls
+    for template, name in sorted(_TEMPLATES[target], key=lambda t: t[0].endswith(".h.j2")):
+        text = env.get_template(template).render(context)
+        rendered[name.format(prefix=unit.prefix)] = text
+        if template == "c/dynamics.c.j2":
+            context["libm_calls"] = libm_calls(text)
+    return {
+        name.format(prefix=unit.prefix): rendered[name.format(prefix=unit.prefix)]
+        for _, name in _TEMPLATES[target]
+    }
+
+
+# <math.h> functions (C99 7.12) that generated code might call, double and float forms
+_LIBM = (
+    "sin", "cos", "tan", "asin", "acos", "atan", "atan2", "sinh", "cosh", "tanh", "exp", "log",
+    "log10", "pow", "sqrt", "cbrt", "hypot", "fabs", "floor", "ceil", "fmod", "round", "trunc",
+    "rint", "nearbyint", "lrint", "copysign", "fmin", "fmax",
+)  # fmt: skip
+_LIBM_CALL = re.compile(r"\b(" + "|".join(f"{f}f?" for f in _LIBM) + r")\s*\(")
+
+
+def linking_note(unit: CodeUnit, calls: list[str]) -> list[str]:
+    """What the C header says about linking: -lm exactly when the source calls libm."""
+    p, fma = unit.prefix.upper(), "fma" if unit.precision == "double" else "fmaf"
+    fast = "FP_FAST_FMA" + ("F" if unit.precision == "float" else "")
+    if not calls:
+        return [
+            "Linking: no library is needed under gcc and clang. Another compiler that defines",
+            f"  {fast} calls C99's {fma}() for {p}_FMA: link with -lm there (or define {p}_NO_FMA).",
+            f"  For example: cc -std=c99 -O2 -c {unit.prefix}_dynamics.c && "
+            f"cc app.o {unit.prefix}_dynamics.o",
+        ]
+    lines = [f"Linking: link with -lm (libm): the code calls {', '.join(calls)} from <math.h>"]
+    if unit.trig == "inline" and {"sin", "sinf"} & set(calls):
+        limit = "1e5" if unit.precision == "double" else "1e4"
+        lines[-1] += ","
+        lines.append(
+            f"  sin and cos only for angles {unit.prefix}_sincos does not reduce itself"
+            f" (beyond {limit} rad, NaN, infinite)."
+        )
+    else:
+        lines[-1] += "."
+    return [
+        *lines,
+        f"  Under gcc and clang {p}_FMA is __builtin_{fma}; another compiler that defines",
+        f"  {fast} calls C99's {fma}(), also in libm.",
+        f"  For example: cc -std=c99 -O2 -c {unit.prefix}_dynamics.c && "
+        f"cc app.o {unit.prefix}_dynamics.o -lm",
+    ]
+
+
+def libm_calls(source: str) -> list[str]:
+    """The <math.h> functions a C source calls, outside comments and preprocessor lines
+    (``fma``, which only the FMA macro's non-GNU branch calls, is the header's own note)."""
+    code = re.sub(r"/\*.*?\*/", " ", source, flags=re.S)
+    code = "\n".join(line for line in code.splitlines() if not line.lstrip().startswith("#"))
+    return sorted({m.group(1) for m in _LIBM_CALL.finditer(code)})
 
 
 _CONVENTIONS = {
     "standard": "standard DH (Sciavicco-Siciliano, Spong): A_i = Rz(theta_i + q_i) Tz(d_i) Tx(a_i) Rx(alpha_i)",
     "modified": "modified DH (Craig): A_i = Rx(alpha_{i-1}) Tx(a_{i-1}) Rz(theta_i + q_i) Tz(d_i)",
+    "frames": "URDF joint frames: link frame i = parent link frame * T(xyz_i) Rz(yaw_i) Ry(pitch_i) "
+    "Rx(roll_i) * M(axis_i, q_i), M a rotation about (revolute) or translation along (prismatic) "
+    "the unit axis",
 }
 
 

@@ -9,9 +9,10 @@ and the expression graph round every operation.
 from __future__ import annotations
 
 import struct
+from dataclasses import dataclass
 
 from ..expr import ADD, COS, DIV, MUL, NEG, SIGN, SIN, SUB
-from ..optimise import Input, Literal, Op, Temp, Term, Trig
+from ..optimise import Assign, Input, Literal, Op, Program, Store, Temp, Term, Trig
 
 _PRECEDENCE = {ADD: 1, SUB: 1, MUL: 2, DIV: 2, NEG: 3}
 _ATOM = 4
@@ -135,13 +136,184 @@ class CPrinter(Printer):
 
 
 class NumpyPrinter(Printer):
-    """Python with ``math`` calls on float scalars: inputs unpacked as ``q3``."""
+    """The NumPy target's generic bodies: Python against an array namespace ``m``, inputs
+    unpacked as ``q3``; ``sin(x)``, ``cos(x)``, ``sign(x)`` are the namespace's (``math`` on
+    floats, ``jax.numpy``, ``casadi``), bound to locals in each body, and arithmetic is
+    Python's operators, which floats, JAX arrays and CasADi SX/MX all overload. Its batch
+    kernels come from :class:`UfuncPrinter`."""
 
     def input(self, ref: Input) -> str:
         return f"{ref.array}{ref.index}"
 
     def call(self, function: str, argument: str) -> str:
-        return f"math.{function}({argument})"
+        return f"{function}({argument})"
 
     def sign(self, argument: str) -> str:
-        return f"float(({argument} > 0.0) - ({argument} < 0.0))"
+        return f"sign({argument})"
+
+
+_UFUNC = {ADD: "add", SUB: "sub", MUL: "mul", DIV: "div", NEG: "neg"}
+
+
+@dataclass(frozen=True)
+class Kernel:
+    """One function's body as in-place NumPy ufunc calls on a chunk of states.
+
+    Each operation is one ufunc call with an explicit output (``mul(x, y, b3)``): no
+    temporary array is allocated while the kernel runs. ``lines`` read the input rows
+    (``q0`` … of shape (K,) or (1,)), the sine and cosine rows ``s0``/``c0`` … and write the
+    output rows ``o[m]``; scratch rows ``b0`` … are reused as soon as their value is dead
+    (linear scan over the statements in their register-pressure order), so ``buffers`` is
+    the number of values live at once, which sets how many states fit in cache per chunk.
+    ``constants`` are the output elements that do not depend on the inputs: (row, value),
+    written once per call, not per chunk.
+    """
+
+    lines: tuple[str, ...]
+    buffers: int
+    constants: tuple[tuple[int, float], ...]
+    literals: tuple[float, ...]  # the numbers read as k0, k1, …: 0-d arrays in the module
+
+
+class UfuncPrinter:
+    """Prints a :class:`~dyngen.optimise.Program` as a :class:`Kernel` of in-place ufunc calls.
+
+    It reads :attr:`Program.statements` (one operation, or one a·b ± c, per statement, in
+    the order that keeps few temporaries live): an a·b ± c becomes a multiply into the
+    destination and an add in place. The C-only rewrite p·1 ± q is printed as p ± q (both
+    round the same). A temporary stored into exactly one output element (the first, if
+    several) is computed in that output row directly, without a copy.
+    """
+
+    def kernel(self, program: Program) -> Kernel:
+        statements = program.statements
+        # output rows: a program with several output arrays stacks them in store order
+        offsets: dict[str, int] = {}
+        for store in program.stores:
+            if store.array not in offsets:
+                offsets[store.array] = sum(1 for t in program.stores if t.array in offsets)
+
+        def row_of(store: Store) -> int:
+            return offsets[store.array] + store.index
+
+        last_use: dict[int, int] = {}
+        homes: dict[int, int] = {}  # temp → the output row it is computed in
+        for position, s in enumerate(statements):
+            for t in _temps(s.term, []):
+                last_use[t] = position
+            if isinstance(s, Store) and isinstance(_unwrap(s.term), Temp):
+                homes.setdefault(_unwrap(s.term).index, row_of(s))
+        lines: list[str] = []
+        constants: list[tuple[int, float]] = []
+        names: dict[int, str] = {}
+        free: list[int] = []
+        count = [0]
+        literals: dict[float, int] = {}
+
+        def allocate() -> str:
+            if free:
+                return f"b{free.pop()}"
+            count[0] += 1
+            return f"b{count[0] - 1}"
+
+        def release(name: str) -> None:
+            if name.startswith("b"):
+                free.append(int(name[1:]))
+
+        def leaf(t: Term) -> str:
+            if isinstance(t, Literal):
+                return f"k{literals.setdefault(t.value, len(literals))}"
+            if isinstance(t, Input):
+                return f"{t.array}{t.index}"
+            if isinstance(t, Trig):
+                return f"{t.kind}{t.slot}"
+            assert isinstance(t, Temp)
+            return names[t.index]
+
+        def emit(t: Op, dest, dying: list[int]) -> str:
+            """Emit the ufunc calls of ``t``; ``dest()`` names where its value goes."""
+            args, scratch = [], []
+            for a in t.args:
+                a = _unwrap(a)
+                if isinstance(a, Op):
+                    name = emit(a, allocate, [])
+                    scratch.append(name)
+                    args.append(name)
+                else:
+                    args.append(leaf(a))
+            for temp in dying:  # dead after this operation: the output may overwrite it
+                release(names[temp])
+            for name in scratch:
+                release(name)
+            out = dest()
+            if t.op == SIGN:
+                x = args[0]
+                lines.append(f"sub(gt({x}, 0.0), lt({x}, 0.0), {out}, dtype=float)")  # as C
+            elif t.op in (SIN, COS):
+                lines.append(f"{'sin' if t.op == SIN else 'cos'}({args[0]}, {out})")
+            else:
+                lines.append(f"{_UFUNC[t.op]}({', '.join(args)}, {out})")
+            return out
+
+        angles = program.angles
+        # sines and cosines come first, as in the C target: their arguments read only inputs
+        assert not any(_temps(a, []) for a in angles), "an angle reads a temporary"
+        if angles:
+            first = angles[0]
+            direct = all(
+                isinstance(a, Input) and a.array == first.array and a.index == first.index + k
+                for k, a in enumerate(angles)
+            )
+            if direct:
+                end = first.index + len(angles)
+                lines.append(f"sincos({first.array}[{first.index}:{end}], sn, cs)")
+            else:
+                for k, a in enumerate(angles):
+                    if isinstance(a, Op):
+                        emit(a, lambda k=k: f"ang[{k}]", [])
+                    else:
+                        lines.append(f"copyto(ang[{k}], {leaf(a)})")
+                lines.append("sincos(ang, sn, cs)")
+            slots = range(len(angles))
+            lines.append(f"{''.join(f's{k}, ' for k in slots)}= sn")
+            lines.append(f"{''.join(f'c{k}, ' for k in slots)}= cs")
+        for position, s in enumerate(statements):
+            dying = [t for t in dict.fromkeys(_temps(s.term, [])) if last_use[t] == position]
+            term = _unwrap(s.term)
+            if isinstance(s, Assign):
+                if s.temp in homes:
+                    row = f"y{homes[s.temp]}"
+                    lines.append(f"{row} = o[{homes[s.temp]}]")
+                    names[s.temp] = emit(term, lambda row=row: row, dying)
+                else:
+                    names[s.temp] = emit(term, allocate, dying)
+                continue
+            target = row_of(s)
+            if isinstance(term, Literal):
+                constants.append((target, term.value))
+            elif isinstance(term, Temp) and homes[term.index] == target:
+                pass  # computed in place
+            elif isinstance(term, Op):
+                emit(term, lambda target=target: f"o[{target}]", dying)
+            else:
+                lines.append(f"copyto(o[{target}], {leaf(term)})")
+            if not isinstance(term, Op):  # (emit released them before its output)
+                for temp in dying:
+                    release(names[temp])
+        return Kernel(tuple(lines), count[0], tuple(constants), tuple(literals))
+
+
+def _unwrap(t: Term) -> Term:
+    """p for the C target's p·1 (see optimise._keep_sum_and_difference_products)."""
+    while isinstance(t, Op) and t.op == MUL and t.args[1] == Literal(1.0):
+        t = t.args[0]
+    return t
+
+
+def _temps(t: Term, out: list[int]) -> list[int]:
+    if isinstance(t, Temp):
+        out.append(t.index)
+    elif isinstance(t, Op):
+        for a in t.args:
+            _temps(a, out)
+    return out
