@@ -267,7 +267,7 @@ def generate(
             if not quiet:
                 click.echo(f"up to date: {len(files)} files in {output}", err=True)
             return
-        extra = {}
+        extra: dict[Path, str | bytes] = {}
         if depfile is not None:  # written in the same all-or-nothing step as the outputs
             extra[depfile] = output_files.depfile(
                 [output / name for name in sorted(files)], [robot_file]
@@ -653,7 +653,9 @@ def identify(
             validate_path=validate_log,
             plot=plot_file is not None,
         )
-        figure = {plot_file: result.plot} if plot_file is not None and result.plot else None
+        figure: dict[Path, str | bytes] | None = (
+            {plot_file: result.plot} if plot_file is not None and result.plot else None
+        )
         changed = identification.write_identified(output, result.yaml, figure)
         _report(result.warnings)
         if not quiet:

@@ -7,8 +7,12 @@ of DH rotations fold away before any node is built (a rotation by ±π/2 is a pe
 from __future__ import annotations
 
 from collections.abc import Sequence
+from typing import TYPE_CHECKING
 
 from .expr import Operand
+
+if TYPE_CHECKING:
+    import numpy as np
 
 Vec3 = tuple[Operand, Operand, Operand]
 Mat3 = tuple[Vec3, Vec3, Vec3]
@@ -120,7 +124,7 @@ def congruence(r: Mat3, inertia: Mat3) -> Mat3:
 PRINCIPAL_TOLERANCE = 1e-9  # relative to the largest |principal moment|: what round-off may leave
 
 
-def principal_moments(m: Sequence[Sequence[float]]) -> tuple[float, float, float]:
+def principal_moments(m: Sequence[Sequence[float]] | np.ndarray) -> tuple[float, float, float]:
     """Eigenvalues of a symmetric 3×3 matrix, ascending (``numpy.linalg.eigvalsh``).
 
     LAPACK's symmetric eigensolver is backward stable: each eigenvalue is exact to about
@@ -134,7 +138,7 @@ def principal_moments(m: Sequence[Sequence[float]]) -> tuple[float, float, float
     return (float(values[0]), float(values[1]), float(values[2]))
 
 
-def inertia_defects(m: Sequence[Sequence[float]]) -> tuple[float | None, bool]:
+def inertia_defects(m: Sequence[Sequence[float]] | np.ndarray) -> tuple[float | None, bool]:
     """What keeps an inertia tensor I about the centre of mass from being a body's.
 
     Returns (the negative principal moment λ₁ < −tol, or None; whether the triangle

@@ -38,7 +38,9 @@ def parameter_scales(model: IdentificationModel) -> np.ndarray:
 
 
 def consistent_parameters(
-    model: IdentificationModel, beta: Sequence[float], scales: np.ndarray | None = None
+    model: IdentificationModel,
+    beta: Sequence[float] | np.ndarray,
+    scales: np.ndarray | None = None,
 ) -> np.ndarray:
     """Standard parameters π* with E π* = β̂, closest to the nominal π:
 
@@ -91,11 +93,11 @@ def clamp_joint_parameters(model, pi_star) -> tuple[np.ndarray, list[tuple[int, 
     return pi_star, clamped
 
 
-def link_values(pi: Sequence[float], robot: Robot) -> list[LinkValues]:
+def link_values(pi_values: Sequence[float] | np.ndarray, robot: Robot) -> list[LinkValues]:
     """Invert π per link: m; c = (m c)/m (0 when m ≈ 0); I_C = I_O − m(‖c‖² 1 − c cᵀ); and
     its joint's I_a, F_v, F_c± (10 per link in link order, then 4 per degree of freedom in
     coordinate order; 0 for a mimic link, which has no joint parameters of its own)."""
-    pi = np.asarray(pi, dtype=float)
+    pi = np.asarray(pi_values, dtype=float)
     links = len(robot.links)
     scale = max(1.0, float(np.max(np.abs(pi[0 : 10 * links : 10])))) if links else 1.0
     coordinate = {link: k for k, link in enumerate(robot.coordinate_links)}
@@ -117,7 +119,7 @@ def link_values(pi: Sequence[float], robot: Robot) -> list[LinkValues]:
         out.append(
             LinkValues(
                 float(m),
-                tuple(float(x) for x in c),
+                (float(c[0]), float(c[1]), float(c[2])),
                 i_c,
                 float(rotor),
                 float(fv),

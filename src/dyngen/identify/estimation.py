@@ -18,7 +18,7 @@ CHUNK = 2000  # samples per regressor evaluation (progress granularity)
 class NotExcitedError(ValueError):
     """W is rank deficient: the motion does not excite every base parameter."""
 
-    def __init__(self, message: str, parameters: Sequence[int]):
+    def __init__(self, message: str, parameters: Sequence[int] | np.ndarray):
         super().__init__(message)
         self.parameters = tuple(parameters)
 
@@ -126,7 +126,7 @@ def base_regressor_stack(
     q: np.ndarray,
     qd: np.ndarray,
     qdd: np.ndarray,
-    progress: Callable[[int], None] | None = None,
+    progress: Callable[[int], object] | None = None,
 ) -> np.ndarray:
     """Y_b at every sample as (N, r, S) (entry (i, j) over time contiguous); evaluated in
     batches of :data:`CHUNK` samples, ``progress(samples)`` after each."""

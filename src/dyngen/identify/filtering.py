@@ -127,11 +127,13 @@ def derivatives(
             f"distorts {trim} samples at each end, which are dropped)"
         )
         raise InputError([_too_few(log, last, need, detail, per)])
+    assert log.t is not None  # a log without qd/qdd has a time column
+    t = np.asarray(log.t, dtype=float)
     with threadpool_limits(limits=1):
         qf = low_pass(log.q)
         tau = low_pass(log.tau)
-        qd = np.gradient(qf, log.t, axis=0)
-        qdd = np.gradient(qd, log.t, axis=0)
+        qd = np.asarray(np.gradient(qf, t, axis=0))
+        qdd = np.asarray(np.gradient(qd, t, axis=0))
     keep = slice(trim, log.samples - trim)
     return qf[keep], qd[keep], qdd[keep], tau[keep]
 

@@ -402,10 +402,10 @@ def project(
     mass_scale = float(np.max(masses, initial=0.0))
     inertia_scale = float(np.max(inertias, initial=0.0))
     for i in range(links):
-        block = pi[10 * i : 10 * i + 10]
+        body = pi[10 * i : 10 * i + 10]
         if (
-            abs(block[0]) <= RESIDUE * mass_scale
-            and np.max(np.abs(block[4:])) <= RESIDUE * inertia_scale
+            abs(body[0]) <= RESIDUE * mass_scale
+            and np.max(np.abs(body[4:])) <= RESIDUE * inertia_scale
         ):
             pi[10 * i : 10 * i + 10] = 0.0
     pi[10 * links :] = np.maximum(pi[10 * links :], 0.0)

@@ -9,7 +9,7 @@ import numpy as np
 
 from ..errors import Diagnostic
 from ..linalg import inertia_defects
-from ..model import Parameter, Robot, default_value
+from ..model import Matrix3, Parameter, Robot, default_value
 from ..pipeline import IdentificationModel
 from ..quantity import MAX_MAGNITUDE, Quantity
 from .consistency import LinkValues, link_values
@@ -33,7 +33,7 @@ def _motor_threshold(model: IdentificationModel) -> float:
     return 1e-9 * max(1.0, max(inertias, default=0.0))
 
 
-def written_values(pi_star: Sequence[float], robot: Robot) -> list[LinkValues]:
+def written_values(pi_star: Sequence[float] | np.ndarray, robot: Robot) -> list[LinkValues]:
     """The link values as written: :func:`link_values` without round-off residues.
 
     Inverting π (c = h/m, I_C = I_O − m(‖c‖² 1 − c cᵀ)) leaves residues of about 1e-16
@@ -56,7 +56,14 @@ def written_values(pi_star: Sequence[float], robot: Robot) -> list[LinkValues]:
         com = np.array(v.com)
         com[np.abs(com) <= RESIDUE * float(np.max(np.abs(com)))] = 0.0
         out.append(
-            LinkValues(v.mass, tuple(float(c) for c in com), inertia, v.rotor, v.viscous, v.coulomb)
+            LinkValues(
+                v.mass,
+                (float(com[0]), float(com[1]), float(com[2])),
+                inertia,
+                v.rotor,
+                v.viscous,
+                v.coulomb,
+            )
         )
     return out
 
@@ -85,7 +92,7 @@ def _locations(text: str) -> dict[str, tuple[int, int]]:
 def identified_robot_yaml(
     robot: Robot,
     model: IdentificationModel,
-    pi_star: Sequence[float],
+    pi_star: Sequence[float] | np.ndarray,
     source_name: str,
     note: str = "",
     consistent: str | None = None,
@@ -132,7 +139,8 @@ def identified_robot_yaml(
     links = []
     for link, v in zip(robot.links, values, strict=True):
         i_c = v.inertia
-        inertia = tuple(tuple(_clean(i_c[r, c]) for c in range(3)) for r in range(3))
+        rows = [(_clean(i_c[r, 0]), _clean(i_c[r, 1]), _clean(i_c[r, 2])) for r in range(3)]
+        inertia: Matrix3 = (rows[0], rows[1], rows[2])
         rotor_a = 0.0 if abs(v.rotor) <= threshold else v.rotor
         fv, fp, fn = (0.0 if abs(x) <= threshold else x for x in (v.viscous, *v.coulomb))
         motor = None
@@ -153,7 +161,7 @@ def identified_robot_yaml(
                 alpha=_as_angle(link.alpha),
                 theta=_as_angle(link.theta),
                 mass=_clean(v.mass),
-                com=tuple(_clean(c) for c in v.com),
+                com=(_clean(v.com[0]), _clean(v.com[1]), _clean(v.com[2])),
                 inertia=inertia,
                 motor=motor,
                 friction=friction,
@@ -163,7 +171,11 @@ def identified_robot_yaml(
         robot,
         links=tuple(links),
         parameters=(),
-        gravity=tuple(default_value(g) for g in robot.gravity),
+        gravity=(
+            default_value(robot.gravity[0]),
+            default_value(robot.gravity[1]),
+            default_value(robot.gravity[2]),
+        ),
     )
     return write_robot_yaml(identified, "\n".join(out))
 
@@ -176,10 +188,10 @@ def _as_angle(x) -> Quantity:
 def physical_warnings(
     robot: Robot,
     model: IdentificationModel,
-    pi_star: Sequence[float],
+    pi_star: Sequence[float] | np.ndarray,
     output_name: str,
     text: str | None = None,
-    std: Sequence[float] | None = None,
+    std: Sequence[float] | np.ndarray | None = None,
 ) -> list[Diagnostic]:
     """Warnings, located in the identified file ``text``, for what no physical body or drive has.
 
