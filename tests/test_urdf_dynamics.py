@@ -153,7 +153,7 @@ def test_joint_names_and_index_macros(tmp_path):
     """The header's <NAME>_JOINT_<JOINT> macros and the module's JOINT_NAMES give each URDF
     joint's index in the joint-space arrays, in the model's numbering."""
     robot, _, module = generated("panda", (), tmp_path)
-    assert robot.joint_names == module.JOINT_NAMES
+    assert module.JOINT_NAMES == robot.joint_names
     header = (tmp_path / "robot_dynamics.h").read_text()
     for k, name in enumerate(robot.joint_names):
         assert f"#define ROBOT_JOINT_{name.upper()} {k}  /* {name} */" in header
