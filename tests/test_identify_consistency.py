@@ -231,3 +231,36 @@ def test_pseudo_inertia_of_point_masses():
     expected = sum(mk * np.outer([*p, 1.0], [*p, 1.0]) for mk, p in zip(masses, points))
     assert np.allclose(physical.pseudo_inertia(params), expected, rtol=0, atol=1e-12)
     assert np.allclose(physical.from_pseudo_inertia(expected), params, rtol=0, atol=1e-12)
+
+
+def test_urdf_with_a_mimic_joint(tmp_path):
+    """More links than degrees of freedom (the Panda URDF's mimic finger: 9 links, 8 DOF):
+    10 parameters per link, 4 per coordinate; the consistent file loads without warnings.
+    Torques from the model's own base regressor (the layout, not the dynamics, is tested)."""
+    from dyngen.frontend import load_robot_file
+    from dyngen.pipeline import identification_problem
+
+    robot = load_robot_file(ROOT / "tests" / "data" / "urdf" / "panda.urdf").robot
+    assert len(robot.links) > robot.dof
+    model = identification_problem(robot)
+    n = robot.dof
+    rng = np.random.default_rng(0)
+    t = np.linspace(0, 5, 1000, endpoint=False)[:, None, None]
+    w = 2 * np.pi * 0.2 * np.arange(1, 6)
+    a, b = rng.normal(size=(2, n, 5)) * 0.3 / np.arange(1, 6)
+    s, c = np.sin(w * t), np.cos(w * t)
+    q = np.sum(a * s + b * c, -1)
+    qd = np.sum(w * (a * c - b * s), -1)
+    qdd = np.sum(-(w**2) * (a * s + b * c), -1)
+    tau = model.base_regressor(q, qd, qdd) @ np.asarray(model.base.values)
+    tau += rng.normal(size=tau.shape) * 0.01 * np.sqrt(np.mean(tau**2, axis=0))
+    log = tmp_path / "log.csv"
+    _write_log(log, q, qd, qdd, tau)
+    out = tmp_path / "identified.yaml"
+    result = identify(robot, log, str(out))
+    assert result.fit is not None and result.fit.costly_joints(0.05) == []
+    assert [w for w in result.warnings if "refuse" in w.message] == []
+    write_identified(out, result.yaml)
+    loaded = load_robot(out)
+    assert loaded.warnings == []
+    assert len(loaded.robot.links) == len(robot.links) and loaded.robot.dof == n
