@@ -102,3 +102,40 @@ def test_command_line_limits_write_the_trajectory(tmp_path):
     assert np.all(np.abs(table[:, 1:3]) <= 1.0)
     assert np.all(np.abs(table[:, 3:5]) <= 2.0) and np.all(np.abs(table[:, 5:7]) <= 4.0)
     assert (tmp_path / "traj.png").read_bytes().startswith(b"\x89PNG\r\n\x1a\n")
+
+
+def test_limits_from_the_robot_file(tmp_path):
+    """The YAML key limits: {q: [lo, hi], qd: v, qdd: a} is all excite needs."""
+    text = (ROOT / "robots" / "planar2r.yaml").read_text()
+    text = text.replace(
+        "  - joint: revolute",
+        "  - joint: revolute\n    limits: {q: [-1.0, 1.5], qd: 1.0, qdd: 3.0}",
+    )
+    robot_file = tmp_path / "arm.yaml"
+    robot_file.write_text(text)
+    out = tmp_path / "traj.csv"
+    args = [
+        "excite",
+        str(robot_file),
+        "-o",
+        str(out),
+        "--harmonics",
+        "3",
+        "--base-frequency",
+        "0.5",
+    ]
+    result = CliRunner().invoke(main, args)
+    assert result.exit_code == 0, result.output
+    _, table = _read(out.read_text())
+    assert np.all(table[:, 1:3] >= -1.0) and np.all(table[:, 1:3] <= 1.5)
+    assert np.all(np.abs(table[:, 3:5]) <= 1.0) and np.all(np.abs(table[:, 5:7]) <= 3.0)
+
+
+def test_urdf_limits_need_an_acceleration(tmp_path):
+    """URDF <limit> gives position and speed; the acceleration comes from --qdd-max."""
+    urdf = ROOT / "tests" / "data" / "urdf" / "ur5.urdf"
+    out = tmp_path / "traj.csv"
+    result = CliRunner().invoke(main, ["excite", str(urdf), "-o", str(out), "--harmonics", "2"])
+    assert result.exit_code == 1
+    assert "no acceleration (qdd) limit for " in result.stderr
+    assert "position" not in result.stderr and not out.exists()
