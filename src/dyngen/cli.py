@@ -267,7 +267,7 @@ def generate(
             if not quiet:
                 click.echo(f"up to date: {len(files)} files in {output}", err=True)
             return
-        extra = {}
+        extra: dict[Path, str | bytes] = {}
         if depfile is not None:  # written in the same all-or-nothing step as the outputs
             extra[depfile] = output_files.depfile(
                 [output / name for name in sorted(files)], [robot_file]
@@ -595,6 +595,29 @@ def _load(
     is_flag=True,
     help="Weighted least squares: joint j's rows scaled by 1/sigma_j, its noise estimated by an ordinary fit.",
 )
+@click.option(
+    "--consistency",
+    type=click.Choice(["full", "semidefinite", "none"]),
+    default="full",
+    show_default=True,
+    help="Constrain the estimate to physical bodies: full = per link pseudo-inertia >= 0 (mass, "
+    "inertia, triangle inequality), semidefinite = spatial inertia >= 0, none = plain least "
+    "squares; rotor inertia and friction >= 0 for full and semidefinite.",
+)
+@click.option(
+    "--validate",
+    "validate_log",
+    type=click.Path(dir_okay=False, path_type=Path),
+    default=None,
+    help="A second log (same columns): report the identified and the nominal model's torque RMS error on it per joint.",
+)
+@click.option(
+    "--plot",
+    "plot_file",
+    type=click.Path(dir_okay=False, path_type=Path),
+    default=None,
+    help="PNG to write: measured and predicted torque per joint over time (identified and nominal) and the residuals.",
+)
 @click.option("--quiet", "-q", is_flag=True, help="Print nothing but problems (no report).")
 def identify(
     robot_file: Path,
@@ -602,6 +625,9 @@ def identify(
     output: Path,
     cutoff: float | None,
     weighted: bool,
+    consistency: str,
+    validate_log: Path | None,
+    plot_file: Path | None,
     quiet: bool,
 ) -> None:
     """Estimate the dynamic parameters from a log; write the identified robot file.
@@ -617,12 +643,138 @@ def identify(
         robot = _load(robot_file, False).robot
         show_progress = not quiet and sys.stderr.isatty()
         result = identification.identify(
-            robot, log_file, str(output), cutoff, weighted, show_progress
+            robot,
+            log_file,
+            str(output),
+            cutoff,
+            weighted,
+            show_progress,
+            consistency=identification.Consistency(consistency),
+            validate_path=validate_log,
+            plot=plot_file is not None,
         )
-        changed = identification.write_identified(output, result.yaml)
+        figure: dict[Path, str | bytes] | None = (
+            {plot_file: result.plot} if plot_file is not None and result.plot else None
+        )
+        changed = identification.write_identified(output, result.yaml, figure)
         _report(result.warnings)
         if not quiet:
             click.echo(result.report, nl=False)
             click.echo(f"{'wrote' if changed else 'unchanged'} {output}", err=True)
+
+    _run(action)
+
+
+@main.command()
+@click.argument("robot_file", type=click.Path(dir_okay=False, path_type=Path))
+@click.option(
+    "--output",
+    "-o",
+    "output",
+    required=True,
+    type=click.Path(dir_okay=False, path_type=Path),
+    help="Trajectory CSV to write: t, q1..qN, qd1..qN, qdd1..qN (the reference for the controller).",
+)
+@click.option("--harmonics", type=click.IntRange(min=1, max=20), default=5, show_default=True)
+@click.option(
+    "--base-frequency",
+    type=click.FloatRange(min=0, min_open=True),
+    default=0.1,
+    show_default=True,
+    help="Fundamental f0 in Hz: the trajectory's period is 1/f0.",
+)
+@click.option(
+    "--rate",
+    type=click.FloatRange(min=0, min_open=True),
+    default=100.0,
+    show_default=True,
+    help="Samples per second in the CSV.",
+)
+@click.option("--periods", type=click.IntRange(min=1), default=1, show_default=True)
+@click.option("--seed", type=int, default=0, show_default=True, help="Seed of the random starts.")
+@click.option(
+    "--q-range",
+    type=(float, float),
+    default=None,
+    help="Position limits LOWER UPPER (rad or m) for joints whose robot file gives none.",
+)
+@click.option(
+    "--qd-max", type=click.FloatRange(min=0, min_open=True), default=None,
+    help="Speed limit for joints whose robot file gives none.",
+)  # fmt: skip
+@click.option(
+    "--qdd-max", type=click.FloatRange(min=0, min_open=True), default=None,
+    help="Acceleration limit for joints whose robot file gives none.",
+)  # fmt: skip
+@click.option(
+    "--plot",
+    "plot_file",
+    type=click.Path(dir_okay=False, path_type=Path),
+    default=None,
+    help="PNG to write: q, qd and qdd of each joint over one period with its limits (needs matplotlib).",
+)
+@click.option("--quiet", "-q", is_flag=True, help="Print nothing but problems (no report).")
+def excite(
+    robot_file: Path,
+    output: Path,
+    harmonics: int,
+    base_frequency: float,
+    rate: float,
+    periods: int,
+    seed: int,
+    q_range: tuple[float, float] | None,
+    qd_max: float | None,
+    qdd_max: float | None,
+    plot_file: Path | None,
+    quiet: bool,
+) -> None:
+    """Design an excitation trajectory: Fourier series per joint, optimised so that the base
+    parameters are well identifiable (log-det of the column-scaled observation matrix),
+    within the joint limits less a 5 % margin."""
+
+    def action() -> None:
+        from . import excite as excitation
+        from .files import write_outputs
+        from .pipeline import identification_problem
+
+        robot = _load(robot_file, False).robot
+        if plot_file is not None:
+            try:
+                import matplotlib  # noqa: F401
+            except ImportError as exc:
+                raise InputError(
+                    [
+                        Diagnostic(
+                            "--plot", 1, 1, "", "--plot needs matplotlib: pip install matplotlib"
+                        )
+                    ]
+                ) from exc
+        try:
+            limits = excitation.joint_limits(robot, q_range, qd_max, qdd_max)
+        except excitation.LimitError as exc:
+            raise InputError([Diagnostic(str(robot_file), 1, 1, "limits", str(exc))]) from exc
+        try:
+            model = identification_problem(robot)
+        except ValueError as exc:
+            raise InputError([Diagnostic(str(robot_file), 1, 1, "parameters", str(exc))]) from exc
+        result = excitation.optimise(model, limits, harmonics, base_frequency, seed)
+        text = excitation.trajectory_csv(result, rate, periods)
+        parent = output.parent if str(output.parent) else Path(".")
+        extra: dict[Path, str | bytes] = {}
+        if plot_file is not None:
+            extra[plot_file] = excitation.plot_trajectory(result, limits, robot.joint_names)
+        write_outputs(parent, {output.name: text}, extra)
+        if not quiet:
+            click.echo(
+                f"excitation for {robot.name}: {harmonics} harmonics of {base_frequency:g} Hz "
+                f"(period {1 / base_frequency:g} s), {periods} period(s) at {rate:g} Hz\n"
+                f"  column-scaled observation matrix: condition number {result.condition:.4g}, "
+                f"log det {result.log_det:.4g} ({result.iterations} SLSQP iterations)\n"
+                f"  random feasible trajectories (median of {excitation.RANDOM_DRAWS}): "
+                f"condition number {result.random_condition:.4g}, log det {result.random_log_det:.4g}\n"
+                f"  limits kept with a {100 * excitation.MARGIN:g} % margin; largest excess over a "
+                f"limit on a 10x finer grid: {result.overshoot:.3g}"
+            )
+            click.echo(f"wrote {output}", err=True)
 
     _run(action)

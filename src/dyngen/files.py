@@ -14,7 +14,7 @@ PAUSE_HOOK = "DYNGEN_TEST_PAUSE_WHILE_WRITING"  # tests only: see write_outputs
 def write_outputs(
     directory: Path,
     files: dict[str, str] | dict[str, bytes],
-    extra: dict[Path, str] | None = None,
+    extra: dict[Path, str | bytes] | None = None,
 ) -> list[Path]:
     """Write ``files`` into ``directory`` (and ``extra`` at their own paths); return the
     paths whose content changed. Text is written as UTF-8, bytes as they are.
