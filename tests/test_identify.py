@@ -685,7 +685,6 @@ def test_extra_columns_are_ignored_with_one_note(tmp_path):
 def test_validate_on_a_second_log_and_plot_the_fit(arm):
     """--validate: on log (b) of the same true robot the identified model's error is at the
     noise level and below the nominal model's on every joint; --plot writes a PNG."""
-    pytest.importorskip("matplotlib", reason="--plot needs matplotlib (pip install matplotlib)")
     out = arm["folder"] / "identified_validated.yaml"
     figure = arm["folder"] / "fit.png"
     result = _identify_cli(
