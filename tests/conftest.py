@@ -30,6 +30,14 @@ def compilers() -> list[str]:
     return found
 
 
+def require_tools(missing: list[str]) -> None:
+    """Skip when optional tools are missing (the reason names their packages); in CI, fail."""
+    if missing:
+        if IN_CI:
+            raise RuntimeError(f"required in CI (.ci/run installs them): {', '.join(missing)}")
+        pytest.skip(f"not installed: {', '.join(missing)}")
+
+
 def run_generate(robot: Path | str, out: Path, *args: str) -> Path:
     """Run ``dyngen generate`` through its Click entry point; returns the output folder."""
     from click.testing import CliRunner

@@ -1,0 +1,87 @@
+"""The generated C run on the target: QEMU's mps2-an386 (Cortex-M4F), compared with the host.
+
+Float and double builds of robots with revolute and prismatic joints, every function, at
+random states, against the host's double build of the same robot at the same (target-rounded)
+inputs: float within 1e-5 and double within 1e-12, relative to max(1, max |host|).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from conftest import ROOT, assert_close, compile_shared, require_tools, run_generate
+from firmware import harness
+
+from dyngen.check import CORTEX_M4F_FLAGS, CDynamics
+from dyngen.load import load_robot
+
+TOLERANCE = {"float": 1e-5, "double": 1e-12}
+STATES = 3
+
+
+def target_states(dof: int, real: str, seed: int = 0) -> list[dict[str, list[float]]]:
+    rng = np.random.default_rng(seed)
+    return [
+        {
+            name: harness.round_inputs(rng.uniform(-lim, lim, dof), real)
+            for name, lim in (("q", np.pi), ("qd", 2.0), ("qdd", 3.0), ("tau", 20.0))
+        }
+        for _ in range(STATES)
+    ]
+
+
+def host_outputs(robot, folder, prototypes, states):
+    """Every function at every state from the host's double build (gcc -O1, strict flags)."""
+    run_generate(robot, folder, "--target", "c")
+    name = load_robot(robot).robot.name
+    code = CDynamics(compile_shared(folder / f"{name}_dynamics.c"), name, load_robot(robot).robot.dof)
+    return {
+        (f.name, s): code._call(
+            f.name, [state[a] for a, _ in f.inputs], f.output[1] if f.output else None
+        )
+        for f in prototypes
+        for s, state in enumerate(states)
+    }
+
+
+@pytest.mark.parametrize("precision", ["float", "double"])
+@pytest.mark.parametrize("robot", ["panda", "puma560", "stanford", "cylindrical3"])
+def test_target_matches_host(robot, precision, tmp_path):
+    require_tools(harness.missing_tools())
+    path = ROOT / "robots" / f"{robot}.yaml"
+    target = tmp_path / "target"
+    run_generate(path, target, "--target", "c", "--precision", precision)
+    name = load_robot(path).robot.name
+    prototypes = harness.prototypes((target / f"{name}_dynamics.h").read_text(), name)
+    assert {"mass_matrix", "gravity", "inverse_dynamics", "regressor"} <= {
+        f.name for f in prototypes
+    }
+    states = target_states(load_robot(path).robot.dof, precision)
+    driver = harness.driver_source(name, precision, prototypes, states)
+    elf = harness.build(target, name, driver, CORTEX_M4F_FLAGS, ("DYN_RESULTS",))
+    got = harness.results(harness.run(elf, timeout=120), precision)
+    expected = host_outputs(path, tmp_path / "host", prototypes, states)
+    assert set(got) == set(expected)
+    for key, value in expected.items():
+        assert np.all(np.isfinite(got[key])), key
+        assert_close(got[key], value, TOLERANCE[precision], f"{robot} {precision} {key}")
+
+
+def test_timing_run_counts_instructions(tmp_path):
+    """The -icount timing of the Panda's float build: positive, ordered as the work is (the
+    mass matrix is a part of tau, the libm fallback of huge angles costs more), stack painted."""
+    require_tools(harness.missing_tools())
+    path = ROOT / "robots" / "panda.yaml"
+    run_generate(path, tmp_path, "--target", "c", "--precision", "float")
+    prototypes = harness.prototypes((tmp_path / "panda_dynamics.h").read_text(), "panda")
+    states = target_states(7, "float")
+    states.append({**states[0], "q": [2.0e4 + i for i in range(7)]})
+    driver = harness.driver_source("panda", "float", prototypes, states, (0, len(states) - 1))
+    elf = harness.build(tmp_path, "panda", driver, CORTEX_M4F_FLAGS, ("DYN_TIME",))
+    t = harness.timings(harness.run(elf, timeout=120))
+    huge = len(states) - 1
+    assert 0 < t[("friction", 0)].instructions < t[("mass_matrix", 0)].instructions
+    assert t[("mass_matrix", 0)].instructions < t[("inverse_dynamics", 0)].instructions
+    assert t[("inverse_dynamics", huge)].instructions > 2 * t[("inverse_dynamics", 0)].instructions
+    assert t[("friction", 0)].stack == 0  # a leaf without a frame: the painting adds nothing
+    assert 0 < t[("mass_matrix", 0)].stack < t[("mass_matrix", huge)].stack
