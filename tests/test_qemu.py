@@ -34,7 +34,9 @@ def host_outputs(robot, folder, prototypes, states):
     """Every function at every state from the host's double build (gcc -O1, strict flags)."""
     run_generate(robot, folder, "--target", "c")
     name = load_robot(robot).robot.name
-    code = CDynamics(compile_shared(folder / f"{name}_dynamics.c"), name, load_robot(robot).robot.dof)
+    code = CDynamics(
+        compile_shared(folder / f"{name}_dynamics.c"), name, load_robot(robot).robot.dof
+    )
     return {
         (f.name, s): code._call(
             f.name, [state[a] for a, _ in f.inputs], f.output[1] if f.output else None

@@ -42,7 +42,9 @@ def missing_tools() -> list[str]:
         ARM_GCC: "gcc-arm-none-eabi and libnewlib-arm-none-eabi",
         QEMU: "qemu-system-arm",
     }
-    return [f"{tool} (Debian package {pkg})" for tool, pkg in needed.items() if not shutil.which(tool)]
+    return [
+        f"{tool} (Debian package {pkg})" for tool, pkg in needed.items() if not shutil.which(tool)
+    ]
 
 
 def prototypes(header: str, prefix: str) -> list[Prototype]:
@@ -115,9 +117,7 @@ def driver_source(
     ]
     for name in arrays:
         size = len(states[0][name])
-        rows = ", ".join(
-            "{" + ", ".join(_literal(v, real) for v in s[name]) + "}" for s in states
-        )
+        rows = ", ".join("{" + ", ".join(_literal(v, real) for v in s[name]) + "}" for s in states)
         lines.append(f"static const {real} in_{name}[NSTATES][{size}] = {{{rows}}};")
     lines += [
         "",
@@ -182,9 +182,7 @@ def driver_source(
         if f.output:
             lines.append(f'        printf("R {f.name} %d", s); print_bits(out, {f.output[1]});')
         else:
-            lines.append(
-                f'        out[0] = sink; printf("R {f.name} %d", s); print_bits(out, 1);'
-            )
+            lines.append(f'        out[0] = sink; printf("R {f.name} %d", s); print_bits(out, 1);')
     lines += ["    }", "#endif", "#ifdef DYN_TIME"]
     for s in timed_states:
         lines += [
@@ -206,7 +204,8 @@ def driver_source(
                 "        t0 = SYST_CVR;",
                 f"        for (k = 0; k < K; ++k) {call(f, str(s))}",
                 "        t1 = SYST_CVR;",
-                f'        printf("T {f.name} {s} %lu %lu\\n", (unsigned long)((t0 - t1) & 0xFFFFFFu), (unsigned long)used);',
+                f'        printf("T {f.name} {s} %lu %lu\\n", '
+                "(unsigned long)((t0 - t1) & 0xFFFFFFu), (unsigned long)used);",
                 "    }",
             ]
     lines += ["#endif", "#ifdef DYN_TRACE"]
@@ -229,7 +228,16 @@ def build(
     source = folder / f"{prefix}_dynamics.c"
     obj = folder / f"{name}_dyn.o"
     subprocess.run(
-        [ARM_GCC, *flags, "-fstack-usage", "-fcallgraph-info=su", "-c", str(source), "-o", str(obj)],
+        [
+            ARM_GCC,
+            *flags,
+            "-fstack-usage",
+            "-fcallgraph-info=su",
+            "-c",
+            str(source),
+            "-o",
+            str(obj),
+        ],
         check=True,
         cwd=folder,
         capture_output=True,
