@@ -7,6 +7,8 @@ inputs: float within 1e-5 and double within 1e-12, relative to max(1, max |host|
 
 from __future__ import annotations
 
+import subprocess
+
 import numpy as np
 import pytest
 from conftest import ROOT, assert_close, compile_shared, require_tools, run_generate
@@ -87,3 +89,42 @@ def test_timing_run_counts_instructions(tmp_path):
     assert t[("inverse_dynamics", huge)].instructions > 2 * t[("inverse_dynamics", 0)].instructions
     assert t[("friction", 0)].stack == 0  # a leaf without a frame: the painting adds nothing
     assert 0 < t[("mass_matrix", 0)].stack < t[("mass_matrix", huge)].stack
+
+
+def linked_symbols(elf) -> set[str]:
+    out = subprocess.run(
+        ["arm-none-eabi-nm", str(elf)], capture_output=True, text=True, check=True
+    ).stdout
+    return {line.split()[-1] for line in out.splitlines() if line.strip()}
+
+
+@pytest.mark.parametrize("precision", ["float", "double"])
+def test_nolibm_links_no_trigonometry_and_is_right_for_huge_angles(precision, tmp_path):
+    """--trig nolibm on the target: arm-none-eabi-nm finds no sin/cos (the inline build, the
+    control, links them for its fallback), and huge angles (|q| up to 1e30 rad) agree with the
+    host double build, whose fallback is glibc's sin and cos."""
+    require_tools(harness.missing_tools())
+    path = ROOT / "robots" / "panda.yaml"
+    big = [2.0e4, -3.0e5, 7.0e8, 1.0e12, -4.0e17, 3.0e25, 1.0e30]
+    states = target_states(7, precision)
+    states = [{**state, "q": harness.round_inputs(big, precision)} for state in states[:2]]
+    found = {}
+    for trig in ("nolibm", "inline"):
+        folder = tmp_path / trig
+        run_generate(path, folder, "--target", "c", "--precision", precision, "--trig", trig)
+        prototypes = harness.prototypes((folder / "panda_dynamics.h").read_text(), "panda")
+        driver = harness.driver_source("panda", precision, prototypes, states)
+        elf = harness.build(folder, "panda", driver, CORTEX_M4F_FLAGS, ("DYN_RESULTS",))
+        found[trig] = linked_symbols(elf)
+        if trig == "nolibm":
+            got = harness.results(harness.run(elf, timeout=120), precision)
+    trig_functions = {"sin", "cos", "sinf", "cosf", "__kernel_sin", "__ieee754_rem_pio2"}
+    assert (
+        {"sinf", "cosf"} & found["inline"]
+        if precision == "float"
+        else {"sin", "cos"} & found["inline"]
+    )
+    assert not trig_functions & found["nolibm"], trig_functions & found["nolibm"]
+    expected = host_outputs(path, tmp_path / "host", prototypes, states)
+    for key, value in expected.items():
+        assert_close(got[key], value, TOLERANCE[precision], f"panda nolibm {precision} {key}")

@@ -10,13 +10,25 @@ import pytest
 from conftest import ROOT, STRICT_C_FLAGS, compilers, run_generate
 
 MAX_ULP = 3  # measured: 2 (gcc and clang, double and float) over the ranges below
+MAX_NOLIBM_ULP = 2  # --trig nolibm beyond the fast range
 
 
 def sincos_library(
-    tmp_path, precision: str, compiler: str, arch: tuple[str, ...] = ("-march=native",)
+    tmp_path,
+    precision: str,
+    compiler: str,
+    arch: tuple[str, ...] = ("-march=native",),
+    trig: str = "inline",
 ):
     run_generate(
-        ROOT / "robots" / "panda.yaml", tmp_path, "--target", "c", "--precision", precision
+        ROOT / "robots" / "panda.yaml",
+        tmp_path,
+        "--target",
+        "c",
+        "--precision",
+        precision,
+        "--trig",
+        trig,
     )
     real = "double" if precision == "double" else "float"
     (tmp_path / "t.c").write_text(
@@ -145,3 +157,90 @@ def test_libm_trigonometry_builds_and_agrees(robot, compiler, tmp_path):
         ):
             a, b = getattr(libm, name)(*args), getattr(inline, name)(*args)
             np.testing.assert_allclose(a, b, rtol=1e-12, atol=1e-12, err_msg=f"{robot} {name}")
+
+
+def exact_sin_cos(x: float) -> tuple[float, float]:
+    """sin x and cos x correctly rounded, in integers: x mod pi/2 with 2400 bits of pi (Machin),
+    then the Taylor series in 256-bit fixed point. An independent reference for the hardest
+    cases, where glibc's cos is 8 ulp off (x = 6381956970095103 2^797)."""
+
+    def arctan_inv(k: int, one: int) -> int:
+        total = term = one // k
+        n, sign = 1, -1
+        while term:
+            term //= k * k
+            n += 2
+            total += sign * (term // n)
+            sign = -sign
+        return total
+
+    bits, frac = 2400, 256
+    one = 1 << bits
+    half_pi = 2 * (4 * arctan_inv(5, one) - arctan_inv(239, one))  # pi/2 * 2^bits
+    m, e = float(x).as_integer_ratio()  # x = m / e, e a power of two
+    k = (m * one * 2 + half_pi * e) // (2 * half_pi * e)  # round(x / (pi/2))
+    r = ((m * one - k * half_pi * e) << frac) // (e * one)  # (x - k pi/2) * 2^frac
+    fixed = 1 << frac
+    s, c, term, n = 0, 0, fixed, 0  # term = r^n / n! in fixed point
+    while term:
+        if n % 4 == 0:
+            c += term
+        elif n % 4 == 1:
+            s += term
+        elif n % 4 == 2:
+            c -= term
+        else:
+            s -= term
+        n += 1
+        term = term * r // fixed // n
+    sin_r, cos_r = s / fixed, c / fixed
+    return [(sin_r, cos_r), (cos_r, -sin_r), (-sin_r, -cos_r), (-cos_r, sin_r)][k % 4]
+
+
+HARDEST = {
+    # the double closest to a multiple of pi/2 (Kahan and McDonald; Muller, Elementary
+    # Functions, ch. 11: |r| = 2^-60.9) and a float close to one (|r| = 2^-29.2)
+    "double": [6381956970095103.0 * 2.0**797, -6381956970095103.0 * 2.0**797],
+    "float": [16367173.0 * 2.0**72, -16367173.0 * 2.0**72],
+}
+
+
+def huge_angles(precision: str, rng: np.random.Generator) -> np.ndarray:
+    """Angles beyond the fast range up to the largest finite value, log-uniform, both signs,
+    and the hardest cases known for argument reduction (closest to a multiple of pi/2)."""
+    dtype = np.float64 if precision == "double" else np.float32
+    top = np.log10(np.finfo(dtype).max)
+    x = 10.0 ** rng.uniform(4.0, top, 200_000) * rng.choice([-1.0, 1.0], 200_000)
+    x = np.concatenate([x, [1.0e38, 3.0e38, -1.5e35, np.finfo(dtype).max, -np.finfo(dtype).max]])
+    return x[np.isfinite(x.astype(dtype))].astype(dtype)
+
+
+@pytest.mark.parametrize("arch", [("-march=native",), ()], ids=["native", "baseline"])
+@pytest.mark.parametrize("precision", ["double", "float"])
+def test_nolibm_sincos_over_the_whole_finite_range(precision, arch, tmp_path):
+    """--trig nolibm: the integer (Payne-Hanek) reduction for huge angles stays within
+    MAX_NOLIBM_ULP of sin and cos computed in double by Python's libm (for float: of the
+    double result rounded), up to the largest finite value; infinities and NaN give NaN."""
+    sincos = sincos_library(tmp_path, precision, "gcc", arch, trig="nolibm")
+    x, s, c = sincos(huge_angles(precision, np.random.default_rng(5)))
+    exact = x.astype(np.float64)
+    assert ulps(s, np.sin(exact).astype(x.dtype)).max() <= MAX_NOLIBM_ULP
+    assert ulps(c, np.cos(exact).astype(x.dtype)).max() <= MAX_NOLIBM_ULP
+    x, s, c = sincos(HARDEST[precision] + [float(v) for v in x[:20]])
+    reference = np.array([exact_sin_cos(float(v)) for v in x]).astype(x.dtype)
+    assert ulps(s, reference[:, 0]).max() <= MAX_NOLIBM_ULP
+    assert ulps(c, reference[:, 1]).max() <= MAX_NOLIBM_ULP
+    _, s, c = sincos([np.nan, np.inf, -np.inf, 0.5])
+    assert np.isnan(s[:3]).all() and np.isnan(c[:3]).all()
+    assert ulps(s[3:], np.sin(np.float64(0.5)).astype(s.dtype)).max() <= MAX_ULP
+
+
+@pytest.mark.parametrize("precision", ["double", "float"])
+def test_nolibm_keeps_the_fast_path_bit_for_bit(precision, tmp_path):
+    """Angles inside the fast range get exactly the inline build's values under nolibm."""
+    rng = np.random.default_rng(2)
+    angles = np.concatenate([rng.uniform(-4, 4, 1000), [2e5, np.nan]])
+    _, s_nolibm, c_nolibm = sincos_library(tmp_path / "n", precision, "gcc", trig="nolibm")(angles)
+    _, s_inline, c_inline = sincos_library(tmp_path / "i", precision, "gcc")(angles)
+    np.testing.assert_array_equal(s_nolibm[:-2], s_inline[:-2])
+    np.testing.assert_array_equal(c_nolibm[:-2], c_inline[:-2])

@@ -106,10 +106,12 @@ def main() -> None:
 )
 @click.option(
     "--trig",
-    type=click.Choice(["inline", "libm"]),
+    type=click.Choice(["inline", "libm", "nolibm"]),
     default="inline",
     show_default=True,
-    help="C trigonometry: inline (one vectorisable sincos of all angles, a few ulp of libm) or libm calls.",
+    help="C trigonometry: inline (one vectorisable sincos of all angles, a few ulp of libm; libm for "
+    "|q| > 1e4 rad in float, 1e5 in double, NaN, inf), libm calls, or nolibm (inline, and an integer "
+    "reduction instead of libm for huge angles: no sin/cos linked, NaN/inf propagate).",
 )
 @click.option(
     "--check",

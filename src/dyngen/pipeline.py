@@ -25,7 +25,7 @@ class GenerateConfig:
     prefix: str | None = None
     method: str = AUTO  # "auto": per function, the route giving the fewest operations
     precision: str = "double"  # of the C target: "double" or "float"
-    trig: str = "inline"  # of the C target: "inline" sincos helper or "libm" calls
+    trig: str = "inline"  # of the C target: "inline" sincos helper, "libm" calls, or "nolibm"
 
 
 def methods_for(method: str) -> list[Method]:

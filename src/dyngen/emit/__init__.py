@@ -44,7 +44,9 @@ class CodeUnit:
     standard: tuple[float, ...] = ()  # the robot file's standard parameters π
     base: BaseParameters | None = None  # its base parameters, when they exist
     warnings: tuple[Diagnostic, ...] = ()  # what only the derived model reveals
-    trig: str = "inline"  # C only: "inline" (the generated sincos helper) or "libm"
+    trig: str = (
+        "inline"  # C only: "inline" (the sincos helper, libm for huge angles), "libm", "nolibm"
+    )
 
 
 _TEMPLATES = {
@@ -122,6 +124,7 @@ def render(target: Target, unit: CodeUnit) -> dict[str, str]:
         "c_signature": lambda f: c_signature(unit.prefix, unit.precision, f),
         "literal": printer.literal,
         "trig": unit.trig,
+        "two_over_pi": _two_over_pi_words(39 if unit.precision == "double" else 9),
         "angle_array": _angle_array,
         "standard": unit.standard,
         "standard_names": parameter_names(unit.robot.dof),
@@ -164,6 +167,29 @@ def _render_equations(target: Target, unit: CodeUnit) -> dict[str, str]:
     if target is Target.LATEX:
         return {f"{unit.prefix}_dynamics.tex": render_latex(robot, equations)}
     return {f"{unit.prefix}_dynamics.md": render_markdown(robot, equations)}
+
+
+def _two_over_pi_words(count: int) -> list[str]:
+    """The first ``count`` 32-bit words of 64 zero bits followed by the bits of 2/pi, as C
+    literals, for the libm-free sincos (--trig nolibm): floor(2^(32 (count - 2)) 2/pi) with pi
+    from Machin's formula, pi = 16 atan(1/5) - 4 atan(1/239), in integers (40 guard bits)."""
+
+    def arctan_inv(x: int, one: int) -> int:  # atan(1/x) * one, by its alternating series
+        total = term = one // x
+        n, sign = 1, -1
+        while term:
+            term //= x * x
+            n += 2
+            total += sign * (term // n)
+            sign = -sign
+        return total
+
+    bits = 32 * (count - 2)
+    one = 1 << (bits + 40)
+    pi = 4 * (4 * arctan_inv(5, one) - arctan_inv(239, one))  # pi * one
+    value = (1 << (bits + 1)) * one // pi  # floor(2/pi * 2^bits)
+    words = [0, 0] + [(value >> (32 * (count - 3 - k))) & 0xFFFFFFFF for k in range(count - 2)]
+    return [f"0x{w:08x}u" for w in words]
 
 
 def _file_map(prefix: str) -> dict[str, str]:
