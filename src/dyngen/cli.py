@@ -114,6 +114,14 @@ def main() -> None:
     "reduction instead of libm for huge angles: no sin/cos linked, NaN/inf propagate).",
 )
 @click.option(
+    "--functions",
+    "function_list",
+    default=None,
+    metavar="NAME,NAME,...",
+    help="Write only these functions (and their helpers), e.g. gravity,inverse_dynamics,mass_matrix; "
+    "the header names the ones left out. Default: all.",
+)
+@click.option(
     "--check",
     is_flag=True,
     help="Write nothing; exit 0 if the outputs are up to date, 1 if they would change (naming them).",
@@ -135,6 +143,7 @@ def generate(
     method: str,
     precision: str,
     trig: str,
+    function_list: str | None,
     check: bool,
     depfile: Path | None,
     strict: bool,
@@ -152,6 +161,16 @@ def generate(
         if not is_c_identifier(prefix):
             raise click.BadParameter(f"{prefix!r} is not a C identifier", param_hint="--prefix")
 
+    selected = None
+    if function_list is not None:
+        from .functions import select_functions
+
+        try:
+            selected = select_functions(function_list)
+        except ValueError as exc:
+            click.echo(f"dyngen: --functions: {exc}; nothing was written", err=True)
+            sys.exit(EXIT_INVALID)
+
     def action() -> None:
         from . import files as output_files
 
@@ -162,6 +181,7 @@ def generate(
             method=method,
             precision=precision,
             trig=trig,
+            functions=selected,
         )
         stages = _stages(quiet)
         files, warnings = pipeline.generate(loaded.robot, config, stages)

@@ -166,21 +166,47 @@ def program_for(spec: Function, dynamics: Dynamics, value) -> tuple[tuple[str, .
     return inputs, program
 
 
+FUNCTION_NAMES = tuple(f.name for f in FUNCTIONS)
+
+
+def select_functions(text: str) -> tuple[str, ...]:
+    """The function names of a comma-separated list (``--functions``), in FUNCTIONS order.
+
+    Raises ValueError naming an unknown name, with the closest known one when there is one."""
+    import difflib
+
+    names = [n.strip() for n in text.split(",") if n.strip()]
+    if not names:
+        raise ValueError(f"no function named; choose from {', '.join(FUNCTION_NAMES)}")
+    for name in names:
+        if name not in FUNCTION_NAMES:
+            close = difflib.get_close_matches(name, FUNCTION_NAMES, n=1)
+            hint = f" (did you mean {close[0]!r}?)" if close else ""
+            raise ValueError(
+                f"unknown function {name!r}{hint}; choose from {', '.join(FUNCTION_NAMES)}"
+            )
+    return tuple(n for n in FUNCTION_NAMES if n in names)
+
+
 def generate_functions(
     derivations: list[Dynamics],
     base: BaseParameters | None = None,
     fallback: Dynamics | None = None,
     progress: Callable[[str], object] | None = None,
+    only: tuple[str, ...] | None = None,
 ) -> list[GeneratedFunction]:
     """For each function, the program with the fewest operations among the derivations given.
 
     Every route computes the same quantities (the tests hold them to each other and to a
     numeric reference), so the choice affects only speed; ties go to the first route. A
     function none provides comes from ``fallback`` (the regressor, which only the recursive
-    route writes), or is left out (the base regressor without base parameters).
+    route writes), or is left out (the base regressor without base parameters). ``only``
+    (``--functions``) keeps the named functions and schedules no other.
     """
     result = []
     for spec in FUNCTIONS:
+        if only is not None and spec.name not in only:
+            continue
         if progress is not None:
             progress(spec.name)
         candidates = []

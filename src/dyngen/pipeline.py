@@ -10,7 +10,7 @@ from .derive.regressor import parameter_names, standard_parameters
 from .emit import CodeUnit, Target, render
 from .errors import Diagnostic
 from .expr import ancestors, evaluate, evaluate_batch
-from .functions import SCALAR, generate_functions
+from .functions import FUNCTION_NAMES, SCALAR, generate_functions
 from .model import Robot
 from .progress import NO_STAGES, Stages
 
@@ -26,6 +26,7 @@ class GenerateConfig:
     method: str = AUTO  # "auto": per function, the route giving the fewest operations
     precision: str = "double"  # of the C target: "double" or "float"
     trig: str = "inline"  # of the C target: "inline" sincos helper, "libm" calls, or "nolibm"
+    functions: tuple[str, ...] | None = None  # --functions: only these (None: all)
 
 
 def methods_for(method: str) -> list[Method]:
@@ -69,7 +70,9 @@ def code_unit(robot: Robot, config: GenerateConfig, stages: Stages = NO_STAGES) 
             None if stages.report is None else (lambda name: stages.report(f"optimise: {name}"))
         )
         functions = tuple(
-            generate_functions(derivations, base, fallback=recursive, progress=progress)
+            generate_functions(
+                derivations, base, fallback=recursive, progress=progress, only=config.functions
+            )
         )
     if Target.C in config.targets:
         with stages.stage("optimise (C statement order)"):
@@ -87,6 +90,9 @@ def code_unit(robot: Robot, config: GenerateConfig, stages: Stages = NO_STAGES) 
         base=base,
         warnings=tuple(warnings),
         trig=config.trig,
+        omitted=()
+        if config.functions is None
+        else tuple(n for n in FUNCTION_NAMES if n not in config.functions),
     )
 
 

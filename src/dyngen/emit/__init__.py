@@ -44,9 +44,8 @@ class CodeUnit:
     standard: tuple[float, ...] = ()  # the robot file's standard parameters π
     base: BaseParameters | None = None  # its base parameters, when they exist
     warnings: tuple[Diagnostic, ...] = ()  # what only the derived model reveals
-    trig: str = (
-        "inline"  # C only: "inline" (the sincos helper, libm for huge angles), "libm", "nolibm"
-    )
+    trig: str = "inline"  # C only: "inline" (libm for huge angles), "libm" or "nolibm"
+    omitted: tuple[str, ...] = ()  # functions left out by --functions
 
 
 _TEMPLATES = {
@@ -124,6 +123,7 @@ def render(target: Target, unit: CodeUnit) -> dict[str, str]:
         "c_signature": lambda f: c_signature(unit.prefix, unit.precision, f),
         "literal": printer.literal,
         "trig": unit.trig,
+        "omitted": unit.omitted,
         "two_over_pi": _two_over_pi_words(39 if unit.precision == "double" else 9),
         "angle_array": _angle_array,
         "standard": unit.standard,
