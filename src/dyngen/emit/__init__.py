@@ -58,7 +58,7 @@ _TEMPLATES = {
 
 
 def _angle_array(angles) -> str | None:
-    """``q`` or ``q + 2`` when the angles are consecutive elements of one input array."""
+    """``q`` or ``&q[2]`` when the angles are consecutive elements of one input array."""
     from ..optimise import Input
 
     if not all(isinstance(a, Input) for a in angles):
@@ -66,7 +66,7 @@ def _angle_array(angles) -> str | None:
     first = angles[0]
     if any(a.array != first.array or a.index != first.index + k for k, a in enumerate(angles)):
         return None
-    return first.array if first.index == 0 else f"{first.array} + {first.index}"
+    return first.array if first.index == 0 else f"&{first.array}[{first.index}]"
 
 
 def c_signature(prefix: str, real: str, f: GeneratedFunction) -> str:

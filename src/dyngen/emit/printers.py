@@ -130,8 +130,8 @@ class CPrinter(Printer):
         return f"{self.fma}({a}, {b}, {c})" if self.fma else None
 
     def sign(self, argument: str) -> str:
-        zero = self.literal(0.0)
-        return f"({self.precision})(({argument} > {zero}) - ({argument} < {zero}))"
+        zero, one = self.literal(0.0), self.literal(1.0)
+        return f"(({argument} > {zero}) ? {one} : (({argument} < {zero}) ? -{one} : {zero}))"
 
 
 class NumpyPrinter(Printer):
