@@ -321,7 +321,10 @@ def main(argv: list[str] | None = None) -> int:
                             "| | | | | | | |"
                         )
                         continue
-                    ext = f" + {', '.join(r.external)}" if r.external else ""
+                    external = [e for e in r.external if not e.startswith("__aeabi_")]
+                    if len(external) < len(r.external):
+                        external.append("libgcc soft-float")
+                    ext = f" + {', '.join(external)}" if external else ""
                     lines.append(
                         f"| {robot.stem} | {precision} | {r.function} | {r.code} | {r.stack_graph}{ext} "
                         f"| {r.stack_target} | {r.instructions:.0f} | {r.cycles} | {fits(r.cycles)} "

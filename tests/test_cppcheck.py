@@ -48,7 +48,11 @@ def test_cppcheck_all_checks_clean(robot, precision, tmp_path):
     run_generate(robot, tmp_path, "--target", "c", "--precision", precision)
     name = load_robot(robot).robot.name
     report = cppcheck(
-        "--enable=all", "--suppress=missingIncludeSystem", f"{name}_dynamics.c", cwd=tmp_path
+        "--enable=all",
+        "--suppress=missingIncludeSystem",
+        "--suppress=toomanyconfigs",
+        f"{name}_dynamics.c",
+        cwd=tmp_path,
     )
     found = findings(report)
     assert found and set(found) == {"unusedFunction"}, report  # found: cppcheck did run

@@ -16,10 +16,14 @@ from dataclasses import dataclass
 from pathlib import Path
 
 STRICT_C_FLAGS = ("-std=c99", "-Wall", "-Wextra", "-Wpedantic", "-Werror")
-# the Cortex-M4F firmware build the tests and bench/firmware.py hold the code to (issue 7)
+# the Cortex-M4F firmware build the tests and bench/firmware.py hold the code to (issue 7).
+# -fno-lra-remat: at -Os, gcc 12's register allocator recomputes divisions instead of keeping
+# their results (PUMA forward dynamics: 19 vdiv executed for the source's 6, 2218 -> 2067
+# cycles on the target; nothing else changes by more than 0.3 %, code +8 bytes).
 CORTEX_M4F_FLAGS = (
     "-std=c99",
     "-Os",
+    "-fno-lra-remat",
     "-mcpu=cortex-m4",
     "-mfpu=fpv4-sp-d16",
     "-mfloat-abi=hard",
