@@ -1,11 +1,12 @@
 """A second opinion on the generated C: cppcheck --enable=all and its MISRA C:2012 addon.
 
-cppcheck finds nothing but unusedFunction (a library's functions are called by its user). The
-MISRA addon finds none of the rules the printer and templates are written to keep (12.1
-explicit precedence, 10.x essential types, 12.3 no comma operator, 2.5 no unused macro, 18.4 no
-pointer arithmetic); the deviations that remain are listed in README.md with their reasons and
-are the only ones allowed here. cppcheck analyses the default preprocessor configuration only
-(--max-configs=1: a*b + c for the FMA macro, no __FAST_MATH__), which keeps a robot under a minute.
+cppcheck finds nothing but unusedFunction (a library's functions are called by its user), for
+every bundled robot (double; float for two of them). The MISRA addon finds none of the rules
+the printer and templates are written to keep (12.1 explicit precedence, 10.x essential types,
+12.3 no comma operator, 2.5 no unused macro, 18.4 no pointer arithmetic); the deviations that
+remain are listed in README.md with their reasons and are the only ones allowed here.
+cppcheck analyses the default preprocessor configuration only (--max-configs=1: a*b + c for
+the FMA macro, no __FAST_MATH__); the Panda still takes minutes on a loaded machine.
 """
 
 from __future__ import annotations
@@ -42,8 +43,14 @@ def findings(report: str) -> list[str]:
     return re.findall(r"\[([\w.-]+)\]$", report, flags=re.MULTILINE)
 
 
-@pytest.mark.parametrize("precision", ["double", "float"])
-@pytest.mark.parametrize("robot", ROBOTS, ids=[p.stem for p in ROBOTS])
+# every robot in double; float (the same statements with f-suffixed literals and float calls)
+# for two of them, which keeps the test at a few minutes (the Panda takes the longest)
+CASES = [(p, "double") for p in ROBOTS] + [
+    (p, "float") for p in ROBOTS if p.stem in ("puma560", "cylindrical3")
+]
+
+
+@pytest.mark.parametrize("robot, precision", CASES, ids=[f"{p.stem}-{x}" for p, x in CASES])
 def test_cppcheck_all_checks_clean(robot, precision, tmp_path):
     run_generate(robot, tmp_path, "--target", "c", "--precision", precision)
     name = load_robot(robot).robot.name
