@@ -143,9 +143,7 @@ def axis_rotation(axis: tuple[float, float, float]) -> Mat3:
     v = (-y, x, 0.0)
     f = 1.0 / (1.0 + z)
     s_v = ((0.0, -v[2], v[1]), (v[2], 0.0, -v[0]), (-v[1], v[0], 0.0))
-    s_v2 = tuple(
-        tuple(sum(s_v[r][k] * s_v[k][c] for k in range(3)) for c in range(3)) for r in range(3)
-    )
+    s_v2 = tuple(tuple(sum(s_v[r][k] * s_v[k][c] for k in range(3)) for c in range(3)) for r in range(3))
     return tuple(  # type: ignore[return-value]
         tuple((1.0 if r == c else 0.0) + s_v[r][c] + f * s_v2[r][c] for c in range(3))
         for r in range(3)

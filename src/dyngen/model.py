@@ -188,9 +188,7 @@ class Robot:
     @property
     def parents(self) -> tuple[int, ...]:
         """λ(i): index of link i's parent link, −1 for the fixed base."""
-        return tuple(
-            i - 1 if link.parent is None else link.parent for i, link in enumerate(self.links)
-        )
+        return tuple(i - 1 if link.parent is None else link.parent for i, link in enumerate(self.links))
 
     @property
     def coordinate_links(self) -> tuple[int, ...]:
