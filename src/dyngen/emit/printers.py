@@ -130,6 +130,8 @@ class CPrinter(Printer):
         return f"{self.fma}({a}, {b}, {c})" if self.fma else None
 
     def sign(self, argument: str) -> str:
+        # nested conditionals, not (x > 0) - (x < 0): MISRA C:2012 10.1/10.5 allow no
+        # arithmetic on, or cast of, boolean values (gcc makes both branch-free)
         zero, one = self.literal(0.0), self.literal(1.0)
         return f"(({argument} > {zero}) ? {one} : (({argument} < {zero}) ? -{one} : {zero}))"
 
