@@ -160,32 +160,6 @@ def symbols(elf: Path) -> dict[str, tuple[int, int]]:
     return found
 
 
-def call_graph_stack(ci_file: Path) -> dict[str, tuple[int, list[str]]]:
-    """function → (bytes of its deepest call path in the generated code, external callees).
-
-    From gcc's -fcallgraph-info=su file: a node's label ends with its frame size; nodes
-    without one are external (libm), listed instead of counted."""
-    text = ci_file.read_text()
-    frames, edges = {}, {}
-    for title, label in re.findall(r'node: \{ title: "([^"]+)" label: "([^"]+)"', text):
-        size = re.search(r"(\d+) bytes", label)
-        frames[title] = int(size.group(1)) if size else None
-    for source, target in re.findall(r'edge: \{ sourcename: "([^"]+)" targetname: "([^"]+)"', text):
-        edges.setdefault(source, []).append(target)
-
-    def deepest(node: str, seen: tuple[str, ...] = ()) -> tuple[int, list[str]]:
-        if frames.get(node) is None:
-            return 0, [node]
-        best, external = 0, []
-        for callee in edges.get(node, []):
-            if callee not in seen:
-                depth, ext = deepest(callee, (*seen, node))
-                best, external = max(best, depth), external + ext
-        return frames[node] + best, sorted(set(external))
-
-    return {t.rsplit(":", 1)[-1]: deepest(t) for t, size in frames.items() if size is not None}
-
-
 @dataclass
 class Row:
     function: str
@@ -232,7 +206,7 @@ def measure(
     table = symbols(elf_trace)
     generated = {f"{prefix}_{f.name}": table[f"{prefix}_{f.name}"] for f in prototypes}
     mixes = trace_mix(log, generated, table["main"])
-    stacks = call_graph_stack(folder / "trace_dyn.ci")
+    stacks = harness.call_graph_stack(folder / "trace_dyn.ci")
     rows = []
     for f in prototypes:
         symbol = f"{prefix}_{f.name}"

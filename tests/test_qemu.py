@@ -89,6 +89,19 @@ def test_timing_run_counts_instructions(tmp_path):
     assert t[("inverse_dynamics", huge)].instructions > 2 * t[("inverse_dynamics", 0)].instructions
     assert t[("friction", 0)].stack == 0  # a leaf without a frame: the painting adds nothing
     assert 0 < t[("mass_matrix", 0)].stack < t[("mass_matrix", huge)].stack
+    # the call graph's bound (frame + the sincos helper's frame) is what a call really touches
+    graph = harness.call_graph_stack(tmp_path / "app_dyn.ci")
+    frames = static_frames(tmp_path / "app_dyn.su")
+    for name in ("mass_matrix", "gravity", "inverse_dynamics", "coriolis_matrix"):
+        depth, external = graph[f"panda_{name}"]
+        assert depth > frames[f"panda_{name}"] and set(external) == {"sinf", "cosf"}
+        assert depth == t[(name, 0)].stack, name
+
+
+def static_frames(su_file) -> dict[str, int]:
+    from dyngen.check import stack_usage
+
+    return {name: size for name, (size, _) in stack_usage(su_file).items()}
 
 
 def linked_symbols(elf) -> set[str]:
