@@ -169,10 +169,20 @@ def main() -> None:
 )
 @click.option(
     "--trig",
-    type=click.Choice(["inline", "libm"]),
+    type=click.Choice(["inline", "libm", "nolibm"]),
     default="inline",
     show_default=True,
-    help="C trigonometry: inline (one vectorisable sincos of all angles, a few ulp of libm) or libm calls.",
+    help="C trigonometry: inline (one vectorisable sincos of all angles, a few ulp of libm; libm for "
+    "|q| > 1e4 rad in float, 1e5 in double, NaN, inf), libm calls, or nolibm (inline, and an integer "
+    "reduction instead of libm for huge angles: no sin/cos linked, NaN/inf propagate).",
+)
+@click.option(
+    "--functions",
+    "function_list",
+    default=None,
+    metavar="NAME,NAME,...",
+    help="Write only these functions (and their helpers), e.g. gravity,inverse_dynamics,mass_matrix; "
+    "the header names the ones left out. Default: all.",
 )
 @click.option(
     "--frames",
@@ -218,6 +228,7 @@ def generate(
     trig: str,
     frames: str | None,
     derivatives: bool,
+    function_list: str | None,
     check: bool,
     depfile: Path | None,
     strict: bool,
@@ -237,6 +248,16 @@ def generate(
         if not is_c_identifier(prefix):
             raise click.BadParameter(f"{prefix!r} is not a C identifier", param_hint="--prefix")
 
+    selected = None
+    if function_list is not None:
+        from .functions import select_functions
+
+        try:
+            selected = select_functions(function_list)
+        except ValueError as exc:
+            click.echo(f"dyngen: --functions: {exc}; nothing was written", err=True)
+            sys.exit(EXIT_INVALID)
+
     def action() -> None:
         from . import files as output_files
 
@@ -251,6 +272,7 @@ def generate(
             if frames is None
             else tuple(f.strip() for f in frames.split(",") if f.strip()),
             derivatives=derivatives,
+            functions=selected,
         )
         stages = _stages(quiet, verbose)
         files, warnings = pipeline.generate(loaded.robot, config, stages)

@@ -295,6 +295,35 @@ def program_for(spec: Function, dynamics: Dynamics, value) -> tuple[tuple[str, .
     return inputs, program
 
 
+FUNCTION_NAMES = tuple(f.name for f in FUNCTIONS)
+
+
+def select_functions(text: str) -> tuple[str, ...]:
+    """The function names of a comma-separated list (``--functions``), as given.
+
+    Raises ValueError for an empty list; the names are checked against the functions the
+    robot has (its frames' included) by :func:`dyngen.pipeline.function_specs`."""
+    names = tuple(dict.fromkeys(n.strip() for n in text.split(",") if n.strip()))
+    if not names:
+        raise ValueError(f"no function named; choose from {', '.join(FUNCTION_NAMES)}")
+    return names
+
+
+def check_selection(names: Sequence[str], available: Sequence[str]) -> list[str]:
+    """A message for each name in ``names`` that is not among ``available`` (did-you-mean)."""
+    import difflib
+
+    problems = []
+    for name in names:
+        if name not in available:
+            close = difflib.get_close_matches(name, available, n=1)
+            hint = f" (did you mean {close[0]!r}?)" if close else ""
+            problems.append(
+                f"unknown function {name!r}{hint}; choose from {', '.join(available)}"
+            )
+    return problems
+
+
 def generate_functions(
     derivations: list[Dynamics],
     base: BaseParameters | None = None,
@@ -302,6 +331,7 @@ def generate_functions(
     progress: Callable[[str], object] | None = None,
     specs: Sequence[Function] = FUNCTIONS,
     omit: frozenset[str] = frozenset(),
+    only: tuple[str, ...] | None = None,
 ) -> list[GeneratedFunction]:
     """For each function, the program with the fewest operations among the derivations given.
 
@@ -311,11 +341,12 @@ def generate_functions(
     route writes), or is left out (the base regressor without base parameters). Functions
     named in ``omit`` are left out whatever the routes provide: forward dynamics when the
     model's B is structurally singular, decided once for all routes (see
-    :func:`dyngen.pipeline.structurally_singular_joint`).
+    :func:`dyngen.pipeline.structurally_singular_joint`). ``only`` (``--functions``) keeps
+    the named functions and schedules no other.
     """
     result = []
     for spec in specs:
-        if spec.name in omit:
+        if spec.name in omit or (only is not None and spec.name not in only):
             continue
         if progress is not None:
             progress(spec.name)

@@ -16,6 +16,7 @@ from .functions import (
     FUNCTIONS,
     SCALAR,
     Function,
+    check_selection,
     frame_functions,
     generate_functions,
 )
@@ -33,9 +34,10 @@ class GenerateConfig:
     prefix: str | None = None
     method: str = AUTO  # "auto": per function, the route giving the fewest operations
     precision: str = "double"  # of the C target: "double" or "float"
-    trig: str = "inline"  # of the C target: "inline" sincos helper or "libm" calls
+    trig: str = "inline"  # of the C target: "inline" sincos helper, "libm" calls, or "nolibm"
     frames: tuple[str, ...] | None = None  # frames with pose/Jacobian functions (None: the tip)
     derivatives: bool = False  # also ∂τ/∂(q, q̇), ∂q̈/∂(q, q̇) and B⁻¹ (large: opt-in)
+    functions: tuple[str, ...] | None = None  # --functions: only these (None: all)
 
 
 def frame_symbol(name: str) -> str:
@@ -45,12 +47,17 @@ def frame_symbol(name: str) -> str:
 
 
 def function_specs(
-    robot: Robot, frames: tuple[str, ...] | None, derivatives: bool = False
+    robot: Robot,
+    frames: tuple[str, ...] | None,
+    derivatives: bool = False,
+    only: tuple[str, ...] | None = None,
 ) -> list[Function]:
     """Every function to generate: the dynamics, their derivatives, and the frames' kinematics.
 
     ``frames`` names link frames (``link1``… or the links' names) or the robot file's
-    ``frames``; None selects the tip, the last link. An unknown name is an input error.
+    ``frames``; None selects the tip, the last link. ``only`` (``--functions``) must name
+    functions among these; naming a derivative function includes it without
+    ``--derivatives``. An unknown name is an input error.
     """
     from .derive.frames import frame_names
 
@@ -78,11 +85,18 @@ def function_specs(
                 )
             )
         symbols[symbol] = name
-    if problems:
-        raise InputError(problems)
-    specs = [*FUNCTIONS, *(DERIVATIVE_FUNCTIONS if derivatives else ())]
+    wanted = set(only or ())
+    with_derivatives = derivatives or any(f.name in wanted for f in DERIVATIVE_FUNCTIONS)
+    specs = [*FUNCTIONS, *(DERIVATIVE_FUNCTIONS if with_derivatives else ())]
     for symbol, name in symbols.items():
         specs += frame_functions(name, symbol)
+    if only is not None:
+        available = [f.name for f in FUNCTIONS + DERIVATIVE_FUNCTIONS]
+        available += [f.name for f in specs if f.frame is not None]
+        for message in check_selection(only, available):
+            problems.append(Diagnostic(robot.source, 1, 1, "--functions", message))
+    if problems:
+        raise InputError(problems)
     return specs
 
 
@@ -141,6 +155,7 @@ def code_unit(robot: Robot, config: GenerateConfig, stages: Stages = NO_STAGES) 
             f"{robot.coordinate_links[singular] + 1} on)"
         }
     )
+    specs = function_specs(robot, config.frames, config.derivatives, config.functions)
     with stages.stage("optimise (schedule programs)"):
         progress = (
             None if stages.report is None else (lambda name: stages.report(f"optimise: {name}"))
@@ -151,8 +166,9 @@ def code_unit(robot: Robot, config: GenerateConfig, stages: Stages = NO_STAGES) 
                 base,
                 fallback=recursive,
                 progress=progress,
-                specs=function_specs(robot, config.frames, config.derivatives),
+                specs=specs,
                 omit=frozenset(omitted),
+                only=config.functions,
             )
         )
     if Target.C in config.targets:
@@ -172,6 +188,9 @@ def code_unit(robot: Robot, config: GenerateConfig, stages: Stages = NO_STAGES) 
         warnings=tuple(warnings),
         trig=config.trig,
         omitted=tuple(sorted(omitted.items())),
+        not_requested=()
+        if config.functions is None
+        else tuple(s.name for s in specs if s.name not in config.functions),
     )
 
 
