@@ -318,9 +318,7 @@ def check_selection(names: Sequence[str], available: Sequence[str]) -> list[str]
         if name not in available:
             close = difflib.get_close_matches(name, available, n=1)
             hint = f" (did you mean {close[0]!r}?)" if close else ""
-            problems.append(
-                f"unknown function {name!r}{hint}; choose from {', '.join(available)}"
-            )
+            problems.append(f"unknown function {name!r}{hint}; choose from {', '.join(available)}")
     return problems
 
 
