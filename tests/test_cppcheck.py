@@ -12,11 +12,10 @@ the FMA macro, no __FAST_MATH__); the Panda still takes minutes on a loaded mach
 from __future__ import annotations
 
 import re
-import shutil
 import subprocess
 
 import pytest
-from conftest import ROBOTS, require_tools, run_generate
+from conftest import ROBOTS, require_tool, run_generate
 
 from dyngen.load import load_robot
 
@@ -28,9 +27,9 @@ MISRA_DEVIATIONS = {
 
 
 def cppcheck(*args: str, cwd) -> str:
-    require_tools([] if shutil.which("cppcheck") else ["cppcheck (Debian package cppcheck)"])
+    program = require_tool("cppcheck")
     proc = subprocess.run(
-        ["cppcheck", "--std=c99", "--quiet", "--max-configs=1", *args],
+        [program, "--std=c99", "--quiet", "--max-configs=1", *args],
         capture_output=True,
         text=True,
         cwd=cwd,

@@ -664,6 +664,7 @@ def assemble(
         frames=tuple(frame_list + explicit),
         base_name=root,
         notes=tuple(notes),
+        tip=options.tip,
     )
 
 

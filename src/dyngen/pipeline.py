@@ -54,15 +54,17 @@ def function_specs(
 ) -> list[Function]:
     """Every function to generate: the dynamics, their derivatives, and the frames' kinematics.
 
-    ``frames`` names link frames (``link1``… or the links' names) or the robot file's
-    ``frames``; None selects the tip, the last link. ``only`` (``--functions``) must name
-    functions among these; naming a derivative function includes it without
-    ``--derivatives``. An unknown name is an input error.
+        ``frames`` names link frames (``link1``… or the links' names) or the robot file's
+        ``frames``; None selects the tip: the link ``--tip`` named (a frame, when it was merged
+    into the last link), or the last link. ``only`` (``--functions``) must name
+        functions among these; naming a derivative function includes it without
+        ``--derivatives``. An unknown name is an input error.
     """
     from .derive.frames import frame_names
 
     known = frame_names(robot)
-    chosen = list(frames) if frames is not None else [robot.link_name(len(robot.links) - 1)]
+    tip = robot.tip if robot.tip in known else robot.link_name(len(robot.links) - 1)
+    chosen = list(frames) if frames is not None else [tip]
     problems = []
     for name in chosen:
         if name not in known:
