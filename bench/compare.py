@@ -1,7 +1,14 @@
 """dyngen's generated C side by side with Pinocchio (C++), per robot and function.
 
     pip install pin            # Pinocchio; this script also needs g++, gcc and valgrind
-    python bench/compare.py [robots/puma560.yaml robots/panda.yaml ...] [options]
+    python bench/compare.py [robots/puma560.yaml robots/panda.yaml FILE.urdf:TIP ...] [options]
+
+A robot is a dyngen robot YAML (DH rows) or a URDF, optionally ``:TIP`` (dyngen's ``--tip``;
+the symbol prefix is then the file's stem + ``_urdf``, e.g. ``panda_urdf``). Pinocchio loads
+the same URDF (``buildModelFromUrdf``; the joints off the path to TIP locked at 0 with
+``buildReducedModel``, so that what they carry is rigid mass, as in dyngen) and the C++ side
+rebuilds that model joint by joint (bench/urdf_pinocchio.py). Default: the PUMA 560, the DH
+Panda and the URDF Panda (tests/data/urdf/panda.urdf:panda_hand).
 
 In one run, for every robot:
 
@@ -31,6 +38,23 @@ Functions, dyngen / Pinocchio:
   gravity            G(q)             / computeGeneralizedGravity
   inverse_dynamics   tau              / rnea(q, qd, qdd), + joint friction for robots that have it
   nle                C qd + G (+ tau_f) / nonLinearEffects, + joint friction (dyngen: bias_torques)
+  pose               tip pose T (4x4)  / forwardKinematics (+ updateFramePlacement when the tip
+                                         frame is not the last joint's frame)
+  jacobian           tip J, base axes  / computeJointJacobians + getJointJacobian (or
+                                         getFrameJacobian), LOCAL_WORLD_ALIGNED
+  jacobian_local     tip J, own axes   / the same, LOCAL
+  jacobian_dot_qd    Jdot qd           / forwardKinematics(q, qd, 0) + getClassicalAcceleration
+                                         (or getFrameClassicalAcceleration), LOCAL_WORLD_ALIGNED
+  inverse_dynamics_derivatives  dtau/dq, dtau/dqd / computeRNEADerivatives (+ diag(F_v))
+  forward_dynamics_derivatives  dqdd/dq, dqdd/dqd at tau = the state's third vector /
+                                computeABADerivatives at tau - tau_f(qd) (- B^-1 diag(F_v))
+  mass_matrix_inverse           B^-1 / computeMinverse, the lower triangle filled from the upper
+
+dyngen's tip frame is link frame n: for modified DH the last joint's frame, for standard DH
+that frame times S_n = Rz(theta_n) Tz(d_n) Tx(a_n) Rx(alpha_n), for a URDF the TIP link's
+frame; Pinocchio's model carries it as the frame "tip". Friction: Pinocchio has none, so its
+derivative diag(F_v) (the Coulomb term's derivative is 0 away from qd = 0, and dyngen defines
+it as 0 there) is added to Pinocchio's results, inside the timed loop.
 
 Motor inertias are Pinocchio's model.armature (crba and rnea include it).
 
@@ -48,9 +72,12 @@ import os
 import platform
 import re
 import shutil
+import statistics
 import subprocess
 import sys
+import tempfile
 import time
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -60,8 +87,24 @@ ROOT = HERE.parent
 sys.path.insert(0, str(HERE))
 
 import pinocchio_model as pm  # noqa: E402
+import urdf_pinocchio as up  # noqa: E402
 
-FUNCS = ("mass_matrix", "coriolis_matrix", "coriolis_vector", "gravity", "inverse_dynamics", "nle")
+FUNCS = (
+    "mass_matrix",
+    "coriolis_matrix",
+    "coriolis_vector",
+    "gravity",
+    "inverse_dynamics",
+    "nle",
+    "pose",
+    "jacobian",
+    "jacobian_local",
+    "jacobian_dot_qd",
+    "inverse_dynamics_derivatives",
+    "forward_dynamics_derivatives",
+    "mass_matrix_inverse",
+)
+FRAME_FUNCS = ("pose", "jacobian", "jacobian_local", "jacobian_dot_qd")
 PIN_NAMES = {
     "mass_matrix": "crba",
     "coriolis_matrix": "computeCoriolisMatrix",
@@ -69,6 +112,14 @@ PIN_NAMES = {
     "gravity": "computeGeneralizedGravity",
     "inverse_dynamics": "rnea (+ joint friction, added after it, for robots that have it)",
     "nle": "nonLinearEffects",
+    "pose": "forwardKinematics (+ updateFramePlacement if the tip is not a joint frame)",
+    "jacobian": "computeJointJacobians + getJointJacobian / getFrameJacobian, LOCAL_WORLD_ALIGNED",
+    "jacobian_local": "computeJointJacobians + getJointJacobian / getFrameJacobian, LOCAL",
+    "jacobian_dot_qd": "forwardKinematics(q, qd, 0) + getClassicalAcceleration"
+    " / getFrameClassicalAcceleration, LOCAL_WORLD_ALIGNED",
+    "inverse_dynamics_derivatives": "computeRNEADerivatives (+ diag(F_v))",
+    "forward_dynamics_derivatives": "computeABADerivatives at tau - tau_f (- B^-1 diag(F_v))",
+    "mass_matrix_inverse": "computeMinverse + lower triangle filled",
 }
 SIDES = ("dyngen", "pinocchio", "pinlib")
 SIDE_TITLES = {"dyngen": "dyngen", "pinocchio": "pinocchio", "pinlib": "pin. lib"}
@@ -80,7 +131,39 @@ PANDA_TARGETS = {
     "inverse_dynamics": 751,
     "gravity": 360,
     "coriolis_matrix": 2064,
+    # issue 16 (0.15 x / 0.2 x Pinocchio's figures below)
+    "inverse_dynamics_derivatives": 3670,
+    "forward_dynamics_derivatives": 7260,
+    "mass_matrix_inverse": 1800,
+    "pose": 400,
+    "jacobian": 480,
+    "jacobian_dot_qd": 630,
 }
+# Issue 16's Pinocchio 4.1.0 figures (header-only, gcc 12 -O3 -march=native -mno-avx512f),
+# instructions per call, Panda and PUMA, next to this run's own measurement.
+ISSUE16_PINOCCHIO = {
+    "panda": {
+        "inverse_dynamics_derivatives": 24487,
+        "forward_dynamics_derivatives": 36284,
+        "mass_matrix_inverse": 11984,
+        "pose": 2641,
+        "jacobian": 3178,
+        "jacobian_dot_qd": 4209,
+    },
+    "puma560": {
+        "inverse_dynamics_derivatives": 20475,
+        "forward_dynamics_derivatives": 30923,
+        "mass_matrix_inverse": 9894,
+        "pose": 2262,
+        "jacobian": 2738,
+        "jacobian_dot_qd": 3622,
+    },
+}
+# issue 16: Pinocchio traced through CasADi, generated C of the Jacobian of RNEA w.r.t. (q, qd)
+CASADI_RNEA_JACOBIAN = {"panda": (12844, 15751), "puma560": (7076, 7730)}  # reverse, forward
+# issue 13 section 7: the URDF Panda against the DH Panda
+URDF_INSTR_RATIO = 1.1
+URDF_DERIVE_RATIO = 1.2
 CASADI_REFERENCE = {
     "mass_matrix": 2223,
     "nle": 2436,
@@ -199,6 +282,102 @@ def machine_note() -> str:
     return f"{cpu}, {os.cpu_count()} cores, {platform.system()} {platform.release()} (shared machine: ns are rough)"
 
 
+# --- robots ----------------------------------------------------------------------------------
+
+
+@dataclass
+class BenchRobot:
+    """One robot of the comparison: a DH robot YAML or a URDF (optionally with ``--tip``)."""
+
+    name: str  # dyngen's symbol prefix and the key of every table
+    path: Path
+    tip: str | None  # URDF only: dyngen's --tip and the frame Pinocchio measures
+    dof: int
+    label: str  # for the report
+    cpp: str  # C++ source of build_<name>(pinocchio::Model &), with the frame "tip"
+    friction: tuple[float, ...] | None  # F_v, F_c+, F_c- per joint
+    tip_is_joint: bool  # the tip frame is the last joint's frame (Pinocchio's joint calls apply)
+    dh: pm.DHRobot | None = None
+
+    @property
+    def generate_args(self) -> list[str]:
+        """dyngen generate's arguments for this robot (besides target and output)."""
+        extra = ["--prefix", self.name] if self.dh is None else []
+        return [str(self.path), *(["--tip", self.tip] if self.tip else []), *extra]
+
+
+def load_bench_robot(spec: Path) -> BenchRobot:
+    """A robot argument: ``FILE.yaml`` (DH rows) or ``FILE.urdf[:TIP]``."""
+    text = str(spec)
+    path_text, _sep, tip = text.rpartition(":") if ".urdf:" in text else (text, "", "")
+    path = Path(path_text)
+    if not path.is_file():
+        fail(f"{path}: no such robot file")
+    if path.suffix != ".urdf":
+        r = pm.load_dh(path)
+        tip_ok = bool(np.allclose(pm.tip_placement(r), np.eye(4), rtol=0, atol=0))
+        builder = pm.cpp_builder(r, f"build_{r.name}")
+        friction = (
+            tuple(c for lk in r.links for c in (lk.friction or (0.0, 0.0, 0.0)))
+            if r.has_friction
+            else None
+        )
+        label = (
+            f"{r.name} ({r.dof} joints, {r.convention} DH"
+            + (", motors (armature)" if any(lk.armature for lk in r.links) else "")
+            + (", joint friction" if r.has_friction else "")
+            + ")"
+        )
+        return BenchRobot(r.name, path, None, r.dof, label, builder, friction, tip_ok, r)
+    from dyngen.frontend import load_robot_file
+
+    name = f"{path.stem}_urdf"
+    robot = load_robot_file(path, tip=tip or None, fallback_name=name).robot
+    if getattr(robot, "parameters", None):
+        fail(f"{path}: runtime parameters are not driven by this benchmark")
+    model = up.reduced_model(path, tip or None, list(robot.joint_names))
+    if model.nv != robot.dof or model.nq != model.nv:
+        fail(
+            f"{path}: Pinocchio's model has nq = {model.nq}, nv = {model.nv}, dyngen {robot.dof} "
+            "degrees of freedom (continuous joints, nq = 2 in Pinocchio, are not driven here)"
+        )
+    if list(model.names[1:]) != list(robot.joint_names):
+        fail(
+            f"{path}: joint order differs: Pinocchio {list(model.names[1:])}, dyngen {robot.joint_names}"
+        )
+    # dyngen's default frame: the last link of the chain (with --tip panda_hand: panda_link7,
+    # the hand merged into it), the same URDF link frame as Pinocchio's frame of that name
+    frame = robot.link_name(len(robot.links) - 1)
+    if not model.existFrame(frame):
+        fail(f"{path}: Pinocchio's model has no frame {frame!r}")
+    placement = model.frames[model.getFrameId(frame)].placement
+    tip_ok = bool(np.array_equal(placement.homogeneous, np.eye(4)))
+    builder = up.cpp_builder(model, frame, f"build_{name}")
+    label = (
+        f"{name} ({robot.dof} joints, URDF {path.name}"
+        + (f" --tip {tip}" if tip else "")
+        + f", tip frame {frame})"
+    )
+    return BenchRobot(name, path, tip or None, robot.dof, label, builder, None, tip_ok)
+
+
+def python_check(robot: BenchRobot, states: int) -> dict[str, float]:
+    """Pinocchio in Python against dyngen's NumPy module: max abs error per function (DH:
+    bench/pinocchio_model.py) or max error relative to max(1, |Pinocchio|) (URDF:
+    bench/urdf_pinocchio.py)."""
+    if robot.dh is not None:
+        return {f: e for f, (e, _s) in pm.compare_python(robot.path, states).items()}
+    return up.compare(robot.path, robot.tip, states)
+
+
+def tip_symbol(header: Path, name: str) -> str:
+    """The tip frame's symbol in the generated header (``<name>_pose_<F>``)."""
+    found = re.findall(rf"\bvoid {re.escape(name)}_pose_(\w+)\(", header.read_text())
+    if len(found) != 1:
+        fail(f"{header}: expected one {name}_pose_<frame> function, found {found}")
+    return found[0]
+
+
 # --- build ------------------------------------------------------------------------------------
 
 
@@ -207,19 +386,18 @@ def write_if_changed(path: Path, text: str) -> None:
         path.write_text(text)
 
 
-def build_all(
-    robots: list[pm.DHRobot], paths: list[Path], build: Path, pin: dict, want_lib: bool
-) -> dict[str, Path]:
+def build_all(robots: list[BenchRobot], build: Path, pin: dict, want_lib: bool) -> dict[str, Path]:
     gen = build / "gen"
     gen.mkdir(parents=True, exist_ok=True)
-    for path in paths:
+    for r in robots:
         run(
             [
                 sys.executable,
                 "-m",
                 "dyngen",
                 "generate",
-                str(path),
+                *r.generate_args,
+                "--derivatives",
                 "--target",
                 "c",
                 "-o",
@@ -232,19 +410,24 @@ def build_all(
     rows = []
     for r in robots:
         n = r.name
+        t = tip_symbol(gen / f"{n}_dynamics.h", n)
         rows.append(
             f'    {{"{n}", {n.upper()}_DOF, {n}_mass_matrix, {n}_coriolis_matrix, '
-            f"{n}_coriolis_vector, {n}_gravity, {n}_inverse_dynamics, {n}_bias_torques}},"
+            f"{n}_coriolis_vector, {n}_gravity, {n}_inverse_dynamics, {n}_bias_torques, "
+            f"{n}_pose_{t}, {n}_jacobian_{t}, {n}_jacobian_local_{t}, {n}_jacobian_dot_qd_{t}, "
+            f"{n}_inverse_dynamics_derivatives, {n}_forward_dynamics_derivatives, "
+            f"{n}_mass_matrix_inverse}},"
         )
     write_if_changed(
         build / "dyngen_robots.inc",
         "\n".join([*inc, "static const struct robot ROBOTS[] = {", *rows, "};", ""]),
     )
-    builders = [pm.cpp_builder(r, f"build_{r.name}") for r in robots]
+    builders = [r.cpp for r in robots]
     entries = []
     for r in robots:
-        friction = f"build_{r.name}_friction" if r.has_friction else "nullptr"
-        entries.append(f'  {{"{r.name}", build_{r.name}, {friction}}},')
+        friction = f"build_{r.name}_friction" if r.friction else "nullptr"
+        tip = "true" if r.tip_is_joint else "false"
+        entries.append(f'  {{"{r.name}", build_{r.name}, {friction}, {tip}}},')
     table = ["static const ModelEntry MODELS[] = {", *entries, "};", ""]
     write_if_changed(build / "pin_models.inc", "\n".join(builders + table))
 
@@ -346,7 +529,7 @@ def build_all(
 # --- measurements ---------------------------------------------------------------------------
 
 
-def write_states(robot: pm.DHRobot, count: int, path: Path, seed: int) -> None:
+def write_states(robot: BenchRobot, count: int, path: Path, seed: int) -> None:
     q, qd, qdd = pm.random_states(robot.dof, count, seed)
     lines = [f"{count} {robot.dof}"]
     for k in range(count):
@@ -436,18 +619,47 @@ def instructions(
     return (b[0] - a[0]) / (n2 - n1), (b[1] - a[1]) / (n2 - n1)
 
 
-def operation_counts(path: Path) -> dict[str, int]:
+def operation_counts(robot: BenchRobot, tip: str) -> dict[str, int]:
     """dyngen's own count of arithmetic operations and libm calls per function (as
-    bench/derive.py prints them); empty if this dyngen's internals differ."""
+    bench/derive.py prints them), keyed by this script's function names; empty if this
+    dyngen's internals differ."""
     try:
-        from dyngen.load import load_robot
+        from dyngen.frontend import load_robot_file
         from dyngen.pipeline import GenerateConfig, code_unit
 
-        unit = code_unit(load_robot(path).robot, GenerateConfig())
-        return {f.spec.name: int(f.program.operations) for f in unit.functions}
+        loaded = load_robot_file(robot.path, tip=robot.tip, fallback_name=robot.name).robot
+        unit = code_unit(loaded, GenerateConfig(derivatives=True))
+        ops = {f.spec.name: int(f.program.operations) for f in unit.functions}
+        for f in FRAME_FUNCS:  # pose_<tip> etc.: the one frame generated by default
+            ops[f] = ops.get(f"{f}_{tip}")
+        ops["nle"] = ops.get("bias_torques")
+        return ops
     except Exception as exc:
         print(f"     (no operation counts: {type(exc).__name__}: {exc})")
         return {}
+
+
+_TOTAL = re.compile(r"^\s*total\s+([0-9.]+) s", re.M)
+
+
+def derive_seconds(robot: BenchRobot, runs: int) -> dict | None:
+    """``dyngen generate ROBOT -v`` (default targets, c and numpy; no --derivatives) RUNS
+    times into a scratch folder: the median and all of the 'total' stage time it prints.
+    The machine is shared, hence several runs and the median."""
+    if runs <= 0:
+        return None
+    totals = []
+    for _ in range(runs):
+        with tempfile.TemporaryDirectory() as tmp:
+            res = run(
+                [sys.executable, "-m", "dyngen", "generate", *robot.generate_args, "-o", tmp, "-v"]
+            )
+            out = res.stdout + res.stderr
+        m = _TOTAL.search(out)
+        if m is None:
+            fail(f"no 'total' line in the -v output of dyngen generate {robot.path}:\n{out}")
+        totals.append(float(m.group(1)))
+    return {"median": statistics.median(totals), "runs": totals}
 
 
 # --- report ----------------------------------------------------------------------------------
@@ -485,9 +697,9 @@ def table_rows(res: dict, sides: tuple[str, ...]) -> tuple[list[str], list[list[
             row = [
                 robot,
                 f,
-                fmt(ns["dyngen"], ".1f"),
-                fmt(ns["pinocchio"], ".1f"),
-                fmt(ratio(ns["pinocchio"], ns["dyngen"]), ".2f"),
+                fmt(ns.get("dyngen"), ".1f"),
+                fmt(ns.get("pinocchio"), ".1f"),
+                fmt(ratio(ns.get("pinocchio"), ns.get("dyngen")), ".2f"),
                 fmt(ir.get("dyngen"), ".0f"),
                 fmt(ir.get("pinocchio"), ".0f"),
                 fmt(ratio(ir.get("pinocchio"), ir.get("dyngen")), ".2f"),
@@ -546,7 +758,14 @@ def panda_rows(res: dict) -> tuple[list[str], list[list[str]]] | None:
     def met(x, t):
         return "-" if t is None or x is None else ("yes" if x <= t else "NO")
 
-    for f in ("mass_matrix", "inverse_dynamics", "gravity", "coriolis_matrix", "nle"):
+    for f in (
+        "mass_matrix",
+        "inverse_dynamics",
+        "gravity",
+        "coriolis_matrix",
+        "nle",
+        *ISSUE16_FUNCS,
+    ):
         ir, lm = p[f]["instr"], p[f]["instr_libm"]
         d = ir.get("dyngen")
         d_own = None if d is None else d - lm.get("dyngen", 0.0)
@@ -576,6 +795,94 @@ def panda_rows(res: dict) -> tuple[list[str], list[list[str]]] | None:
     return head, rows
 
 
+ISSUE16_FUNCS = (
+    "inverse_dynamics_derivatives",
+    "forward_dynamics_derivatives",
+    "mass_matrix_inverse",
+    "pose",
+    "jacobian",
+    "jacobian_local",
+    "jacobian_dot_qd",
+)
+
+
+def issue16_rows(res: dict) -> tuple[list[str], list[list[str]]] | None:
+    """Issue 16's functions, Panda and PUMA: dyngen against this run's Pinocchio and the
+    issue's figures and targets (the targets are the Panda's)."""
+    head = [
+        "robot",
+        "function",
+        "target (Panda)",
+        "dyngen instr",
+        "met",
+        "pinocchio instr",
+        "ratio",
+        "pinocchio (issue 16)",
+        "dyngen ns",
+        "pinocchio ns",
+        "ratio",
+    ]
+    rows = []
+    for robot in ("panda", "puma560"):
+        if robot not in res:
+            continue
+        for f in ISSUE16_FUNCS:
+            r = res[robot][f]
+            d, pin_ir = r["instr"].get("dyngen"), r["instr"].get("pinocchio")
+            t = PANDA_TARGETS.get(f) if robot == "panda" else None
+            rows.append(
+                [
+                    robot,
+                    f,
+                    "-" if t is None else f"<= {t}",
+                    fmt(d, ".0f"),
+                    "-" if t is None or d is None else ("yes" if d <= t else "NO"),
+                    fmt(pin_ir, ".0f"),
+                    fmt(ratio(pin_ir, d), ".1f"),
+                    str(ISSUE16_PINOCCHIO[robot].get(f, "-")),
+                    fmt(r["ns"].get("dyngen"), ".1f"),
+                    fmt(r["ns"].get("pinocchio"), ".1f"),
+                    fmt(ratio(r["ns"].get("pinocchio"), r["ns"].get("dyngen")), ".1f"),
+                ]
+            )
+    return (head, rows) if rows else None
+
+
+def urdf_rows(
+    res: dict, derive: dict, dh: str = "panda", urdf: str = "panda_urdf"
+) -> tuple[list[str], list[list[str]]] | None:
+    """Issue 13 section 7: the URDF Panda's instruction counts and derivation time against
+    the DH Panda's (targets: within 1.1x and 1.2x)."""
+    if dh not in res or urdf not in res:
+        return None
+    head = ["function", "DH instr", "URDF instr", "URDF / DH", f"<= {URDF_INSTR_RATIO}"]
+    rows = []
+    for f in FUNCS:
+        a, b = res[dh][f]["instr"].get("dyngen"), res[urdf][f]["instr"].get("dyngen")
+        q = ratio(b, a)
+        rows.append(
+            [
+                f,
+                fmt(a, ".0f"),
+                fmt(b, ".0f"),
+                fmt(q, ".3f"),
+                "-" if q is None else ("yes" if q <= URDF_INSTR_RATIO else "NO"),
+            ]
+        )
+    if derive.get(dh) and derive.get(urdf):
+        a, b = derive[dh]["median"], derive[urdf]["median"]
+        rows.append(
+            [
+                "derivation (s, median)",
+                f"{a:.2f}",
+                f"{b:.2f}",
+                f"{b / a:.3f}",
+                f"<= {URDF_DERIVE_RATIO}: " + ("yes" if b / a <= URDF_DERIVE_RATIO else "NO"),
+            ]
+        )
+    return head, rows
+
+
 PANDA_NOTE = (
     "instr: callgrind x86 instructions per call, driver loop (~10) and libm's sin/cos included; "
     "w/o libm: those outside libm (dyngen computes its sines and cosines inline, in one vectorised loop "
@@ -595,7 +902,12 @@ def main(argv: list[str] | None = None) -> int:
         "robots",
         nargs="*",
         type=Path,
-        default=[ROOT / "robots" / "puma560.yaml", ROOT / "robots" / "panda.yaml"],
+        default=[
+            ROOT / "robots" / "puma560.yaml",
+            ROOT / "robots" / "panda.yaml",
+            Path(f"{ROOT / 'tests' / 'data' / 'urdf' / 'panda.urdf'}:panda_hand"),
+        ],
+        help="robot YAML files or FILE.urdf[:TIP] (default: PUMA 560, Panda, URDF Panda)",
     )
     parser.add_argument(
         "--batches", type=int, default=21, help="timed batches per function (default 21)"
@@ -623,10 +935,19 @@ def main(argv: list[str] | None = None) -> int:
     )
     parser.add_argument("--no-callgrind", action="store_true", help="skip the instruction counts")
     parser.add_argument(
+        "--derive-runs",
+        type=int,
+        default=5,
+        help="timed runs of 'dyngen generate -v' per robot, median kept (default 5; 0 skips)",
+    )
+    parser.add_argument(
         "--no-lib", action="store_true", help="skip the libpinocchio_default variant"
     )
     parser.add_argument(
-        "--tol", type=float, default=1e-9, help="max abs difference allowed (default 1e-9)"
+        "--tol",
+        type=float,
+        default=1e-9,
+        help="max abs difference allowed, times max(1, max |value|) (default 1e-9)",
     )
     parser.add_argument(
         "--dyngen-src",
@@ -647,27 +968,29 @@ def main(argv: list[str] | None = None) -> int:
     sides = ("dyngen", "pinocchio") + (() if args.no_lib else ("pinlib",))
     args.build.mkdir(parents=True, exist_ok=True)
     args.results.mkdir(parents=True, exist_ok=True)
-    robots = [pm.load_dh(p) for p in args.robots]
+    robots = [load_bench_robot(p) for p in args.robots]
+    if len({r.name for r in robots}) != len(robots):
+        fail("two robots with the same name: " + ", ".join(r.name for r in robots))
     print(f"pinocchio {pin['version']}; {tools['gcc']}; {machine_note()}")
 
     print("1. Pinocchio model (Python) vs dyngen NumPy, max abs error over 50 random states:")
     py_check = {}
-    for path, robot in zip(args.robots, robots, strict=True):
-        py_check[robot.name] = {f: e for f, (e, _s) in pm.compare_python(path, 50).items()}
+    for robot in robots:
+        py_check[robot.name] = python_check(robot, 50)
         print(
-            f"   {robot.name:<10}"
+            f"   {robot.name:<12}"
             + "  ".join(f"{f} {e:.1e}" for f, e in py_check[robot.name].items())
         )
 
     t0 = time.perf_counter()
     print("2-3. generating dyngen C and compiling both drivers ...", flush=True)
-    exes = build_all(robots, args.robots, args.build, pin, not args.no_lib)
+    exes = build_all(robots, args.build, pin, not args.no_lib)
     build_seconds = time.perf_counter() - t0
     print(f"     built in {build_seconds:.0f} s")
 
     res: dict[str, dict] = {}
     ok = True
-    for path, robot in zip(args.robots, robots, strict=True):
+    for robot in robots:
         states = args.build / f"states_{robot.name}.txt"
         write_states(robot, args.states, states, seed=2024)
         vals = {}
@@ -676,7 +999,9 @@ def main(argv: list[str] | None = None) -> int:
             run([str(exes[side]), robot.name, str(states), "values", str(args.check), str(out)])
             vals[side] = read_values(out)
         res[robot.name] = {}
-        ops = operation_counts(path)
+        ops = operation_counts(
+            robot, tip_symbol(args.build / "gen" / f"{robot.name}_dynamics.h", robot.name)
+        )
         for f in FUNCS:
             diffs = {
                 s: float(np.max(np.abs(vals[s][f] - vals["dyngen"][f])))
@@ -684,7 +1009,9 @@ def main(argv: list[str] | None = None) -> int:
                 if s != "dyngen"
             }
             scale = float(np.max(np.abs(vals["dyngen"][f])))
-            ok &= all(d <= args.tol for d in diffs.values())
+            # absolute for values of order 1, relative for larger ones (B^-1 and the
+            # derivatives of forward dynamics reach 1e3 on light wrists)
+            ok &= all(d <= args.tol * max(1.0, scale) for d in diffs.values())
             res[robot.name][f] = {
                 "max_abs_diff": diffs,
                 "max_abs_value": scale,
@@ -693,8 +1020,7 @@ def main(argv: list[str] | None = None) -> int:
                 "instr_libm": {},
                 "pinocchio_call": PIN_NAMES[f],
             }
-            n_ops = ops.get(f if f != "nle" else "bias_torques")
-            res[robot.name][f]["dyngen_ops"] = n_ops
+            res[robot.name][f]["dyngen_ops"] = ops.get(f)
         print(
             f"4. values {robot.name}: max abs diff vs dyngen C over {args.check} states: "
             + ", ".join(f"{f} {res[robot.name][f]['max_abs_diff']['pinocchio']:.1e}" for f in FUNCS)
@@ -720,6 +1046,18 @@ def main(argv: list[str] | None = None) -> int:
                     res[robot.name][f]["instr_libm"][side] = libm
             print(f"6. callgrind {robot.name}", flush=True)
 
+    derive = {}
+    if args.derive_runs > 0:
+        print(f"7. derivation time, {args.derive_runs} runs of 'dyngen generate -v' per robot:")
+        for robot in robots:
+            derive[robot.name] = derive_seconds(robot, args.derive_runs)
+            print(
+                f"   {robot.name:<12} median {derive[robot.name]['median']:.2f} s  (runs: "
+                + ", ".join(f"{t:.2f}" for t in derive[robot.name]["runs"])
+                + ")",
+                flush=True,
+            )
+
     seconds = time.perf_counter() - start
     head, rows = table_rows(res, sides)
     print()
@@ -738,6 +1076,16 @@ def main(argv: list[str] | None = None) -> int:
         print("Panda, instructions per call, against the issue's figures:")
         print(text_table(*pr))
         print(PANDA_NOTE)
+    i16 = issue16_rows(res)
+    if i16:
+        print()
+        print("Issue 16: frames and derivatives, instructions per call:")
+        print(text_table(*i16))
+    ur = urdf_rows(res, derive)
+    if ur:
+        print()
+        print("Issue 13 section 7: URDF Panda (--tip panda_hand) against the DH Panda, dyngen:")
+        print(text_table(*ur))
     print()
     print(
         f"values agree to {args.tol:g}: {'yes' if ok else 'NO'}; "
@@ -767,6 +1115,7 @@ def main(argv: list[str] | None = None) -> int:
         "check_states": args.check,
         "callgrind_calls": list(args.cg_calls),
         "seconds": round(seconds, 1),
+        "forward_dynamics_derivatives_tau": "the state's third vector (uniform in [-5, 5])",
         "values_agree": ok,
         "tolerance": args.tol,
     }
@@ -776,6 +1125,9 @@ def main(argv: list[str] | None = None) -> int:
                 "meta": meta,
                 "python_check": py_check,
                 "results": res,
+                "derivation_seconds": derive,
+                "issue16_pinocchio": ISSUE16_PINOCCHIO,
+                "casadi_rnea_jacobian": CASADI_RNEA_JACOBIAN,
                 "panda_targets": PANDA_TARGETS,
                 "pinocchio_casadi_reference": CASADI_REFERENCE,
             },
@@ -791,21 +1143,22 @@ def main(argv: list[str] | None = None) -> int:
         f"- machine: {meta['machine']}; 1-min load average {load_before:.2f} at the start, "
         f"{os.getloadavg()[0]:.2f} at the end (above ~0.5 the ns are inflated by other work)",
         f"- Pinocchio {pin['version']} (PyPI `pin`); {meta['dyngen']} ({meta['dyngen_source']})",
-        "- robots: "
-        + "; ".join(
-            f"{r.name} ({r.dof} joints, {r.convention} DH"
-            + (", motors (armature)" if any(lk.armature for lk in r.links) else "")
-            + (", joint friction" if r.has_friction else "")
-            + ")"
-            for r in robots
-        ),
+        "- robots: " + "; ".join(r.label for r in robots),
+        "- tip frame: dyngen's default frame, its last link's frame; Pinocchio's frame 'tip' on "
+        "the same body, here the last joint's frame in every case (modified-DH Panda: link 7; PUMA: "
+        "its last DH row is the identity; URDF Panda --tip panda_hand: dyngen's default frame is "
+        "panda_link7, the hand merged into it), so Pinocchio's joint calls",
+        "- forward_dynamics_derivatives at tau = the state's third vector (uniform in [-5, 5]); "
+        "joint friction (PUMA): Pinocchio gets tau - tau_f(qd) and its ddq_dv has B^-1 diag(F_v) "
+        "subtracted, its dtau_dv diag(F_v) added, inside the timed loop",
         f"- flags: dyngen `{meta['flags']['dyngen']}`; pinocchio `{meta['flags']['pinocchio']}`; "
         f"pin. lib `{meta['flags']['pinlib']}`",
         f"- ns/call: median of {args.batches} batches of {args.calls} calls over {args.states} random states; "
         f"instr/call: callgrind, (Ir(N2) - Ir(N1)) / (N2 - N1) with N = {args.cg_calls[0]}, {args.cg_calls[1]} "
         "(includes ~10 instructions of driver loop)",
         "- ratio = pinocchio / dyngen; max abs diff = largest absolute difference between the C++ Pinocchio "
-        f"(header-only) and dyngen's C over {args.check} states (crba's upper triangle symmetrised)",
+        f"(header-only) and dyngen's C over {args.check} states (crba's upper triangle symmetrised); "
+        f"the run fails above {args.tol:g} x max(1, max |value|)",
         "- pinocchio calls: "
         + "; ".join(f"{f} = {PIN_NAMES[f]}" for f in FUNCS)
         + "; dyngen's nle = bias_torques (one call; joint friction added to Pinocchio's nle for robots that have it)",
@@ -820,6 +1173,31 @@ def main(argv: list[str] | None = None) -> int:
             md_table(*pr),
             "",
             PANDA_NOTE,
+            "",
+        ]
+    if i16:
+        md += [
+            "## Issue 16: frames and derivatives (instructions per call, ns)",
+            "",
+            md_table(*i16),
+            "",
+            "Targets are the Panda's (issue 16 section 3). 'pinocchio instr' is this run's header-only "
+            "build; 'pinocchio (issue 16)' the figure the issue quotes. CasADi's generated Jacobian of "
+            "RNEA w.r.t. (q, qd) (issue 16): Panda 12 844 reverse / 15 751 forward, PUMA 7 076 / 7 730.",
+            "",
+        ]
+    if ur:
+        md += [
+            "## Issue 13 section 7: the URDF Panda against the DH Panda (dyngen)",
+            "",
+            md_table(*ur),
+            "",
+            "URDF: tests/data/urdf/panda.urdf --tip panda_hand (the hand merged into link 7, the "
+            "fingers held at 0 as rigid mass); its frame functions are those of dyngen's default "
+            "frame panda_link7 (the URDF link frame), the DH Panda's those of link 7's DH frame. "
+            "Derivation: 'total' of `dyngen generate -v` "
+            "(c and numpy, default options), median of "
+            f"{args.derive_runs} runs on the shared machine.",
             "",
         ]
     md += [

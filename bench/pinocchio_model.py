@@ -295,6 +295,18 @@ def joint_specs(robot: DHRobot) -> list[JointSpec]:
     return specs
 
 
+def tip_placement(robot: DHRobot) -> np.ndarray:
+    """dyngen's tip frame (link frame n) in the last joint's moving frame, 4x4.
+
+    Modified DH: joint n's moving frame is link frame n (identity). Standard DH: link frame n
+    is A_n's end, S_n = Rz(theta_n) Tz(d_n) Tx(a_n) Rx(alpha_n) past joint n (see module doc).
+    """
+    if robot.convention == "modified":
+        return np.eye(4)
+    last = robot.links[-1]
+    return rz(last.theta) @ tz(last.d) @ tx(last.a) @ rx(last.alpha)
+
+
 def build_model(robot: DHRobot):
     """A ``pinocchio.Model`` of the chain (one joint and one body per DH row)."""
     pin = import_pinocchio()
@@ -310,6 +322,10 @@ def build_model(robot: DHRobot):
             jid, pin.Inertia(spec.mass, spec.lever, spec.inertia), pin.SE3.Identity()
         )
         parent = jid
+    tip = tip_placement(robot)
+    model.addFrame(
+        pin.Frame("tip", parent, pin.SE3(tip[:3, :3], tip[:3, 3]), pin.FrameType.OP_FRAME), False
+    )
     model.gravity = pin.Motion(np.asarray(robot.gravity, dtype=float), np.zeros(3))
     model.armature = np.array(
         [link.armature for link in robot.links]
@@ -342,6 +358,13 @@ def cpp_builder(robot: DHRobot, function: str) -> str:
             f'  parent = model.addJoint(parent, JointModel{s.kind}(), SE3(R, p), "joint{i + 1}");',
             f"  model.appendBodyToJoint(parent, Inertia({f(s.mass)}, c, I), SE3::Identity());",
         ]
+    tip = tip_placement(robot)
+    lines += [
+        "  // dyngen's tip frame, link frame n (bench/pinocchio_model.py: tip_placement)",
+        "  R << " + ", ".join(f(x) for x in tip[:3, :3].ravel()) + ";",
+        "  p << " + ", ".join(f(x) for x in tip[:3, 3]) + ";",
+        '  model.addFrame(Frame("tip", parent, SE3(R, p), OP_FRAME), false);',
+    ]
     g = robot.gravity
     lines += [
         f"  model.gravity = Motion(Eigen::Vector3d({f(g[0])}, {f(g[1])}, {f(g[2])}), Eigen::Vector3d::Zero());",

@@ -50,6 +50,75 @@ def _pin_q(model, q):
     return np.array(out)
 
 
+def reduced_model(urdf: Path, tip: str | None, keep: list[str]):
+    """Pinocchio's model of URDF with every joint not named in KEEP locked at 0
+    (``buildReducedModel`` merges what they carry into their parent body: rigid mass, as
+    dyngen's ``--tip`` holds them). Without TIP nothing is locked."""
+    import pinocchio as pin
+
+    model = pin.buildModelFromUrdf(str(urdf))
+    if tip:
+        lock = [model.getJointId(n) for n in model.names[1:] if n not in set(keep)]
+        model = pin.buildReducedModel(model, lock, pin.neutral(model))
+    return model
+
+
+_AXES = {"RX", "RY", "RZ", "PX", "PY", "PZ"}
+
+
+def cpp_builder(model, frame: str, function: str) -> str:
+    """C++ source of ``void FUNCTION(pinocchio::Model &)`` rebuilding MODEL joint by joint (its
+    joint placements, joint types and joint-frame inertias, printed with 17 digits), with
+    MODEL's frame FRAME added as the frame "tip"; the C++ side then needs no URDF parser.
+    Joint types: revolute or prismatic about x, y, z or an unaligned axis."""
+    f = "{:.17g}".format
+
+    def vec(v) -> str:
+        return ", ".join(f(x) for x in np.asarray(v).ravel())
+
+    lines = [
+        f"// {model.name}: {model.nv} joints, rebuilt from Pinocchio's URDF model by bench/urdf_pinocchio.py",
+        f"static void {function}(pinocchio::Model &model) {{",
+        "  using namespace pinocchio;",
+        "  Eigen::Matrix3d R, I;",
+        "  Eigen::Vector3d p, c;",
+        "  JointIndex id;",
+    ]
+    for j in range(1, model.njoints):
+        joint, place, inertia = model.joints[j], model.jointPlacements[j], model.inertias[j]
+        kind = joint.shortname().removeprefix("JointModel")
+        if kind in _AXES:
+            ctor = f"JointModel{kind}()"
+        elif kind in ("RevoluteUnaligned", "PrismaticUnaligned"):
+            ctor = f"JointModel{kind}(Eigen::Vector3d({vec(joint.extract().axis)}))"
+        else:
+            raise SystemExit(
+                f"error: joint {model.names[j]} is a {joint.shortname()}, which this benchmark "
+                "does not rebuild (revolute and prismatic joints only)"
+            )
+        lines += [
+            f"  // {model.names[j]}",
+            f"  R << {vec(place.rotation)};",
+            f"  p << {vec(place.translation)};",
+            f"  c << {vec(inertia.lever)};",
+            f"  I << {vec(inertia.inertia)};",
+            f'  id = model.addJoint({model.parents[j]}, {ctor}, SE3(R, p), "{model.names[j]}");',
+            f"  model.appendBodyToJoint(id, Inertia({f(inertia.mass)}, c, I), SE3::Identity());",
+        ]
+    fr = model.frames[model.getFrameId(frame)]
+    lines += [
+        f"  // dyngen's tip frame: Pinocchio's frame {frame}",
+        f"  R << {vec(fr.placement.rotation)};",
+        f"  p << {vec(fr.placement.translation)};",
+        f'  model.addFrame(Frame("tip", {fr.parentJoint}, SE3(R, p), OP_FRAME), false);',
+        f"  model.gravity = Motion(Eigen::Vector3d({vec(model.gravity.linear)}), Eigen::Vector3d::Zero());",
+        f"  model.armature << {vec(model.armature)};",
+        "}",
+        "",
+    ]
+    return "\n".join(lines)
+
+
 def compare(urdf: Path, tip: str | None, states: int, seed: int = 1) -> dict[str, float]:
     import pinocchio as pin
 
@@ -77,11 +146,7 @@ def compare(urdf: Path, tip: str | None, states: int, seed: int = 1) -> dict[str
             check=True,
         )
         generated = _module(next(Path(tmp).glob("*_dynamics.py")))
-    model = pin.buildModelFromUrdf(str(urdf))
-    if tip:
-        keep = set(robot.joint_names)
-        lock = [model.getJointId(n) for n in model.names[1:] if n not in keep]
-        model = pin.buildReducedModel(model, lock, pin.neutral(model))
+    model = reduced_model(urdf, tip, list(robot.joint_names))
     data = model.createData()
     assert model.nv == generated.DOF, (model.nv, generated.DOF)
     rng = np.random.default_rng(seed)

@@ -15,9 +15,13 @@
 #include <string.h>
 #include <time.h>
 
-#define NFUNC 6
+/* 0-5: the dynamics; 6-9: the tip frame's kinematics; 10-12: derivatives of the dynamics.
+ * forward_dynamics_derivatives takes the state's third vector as tau. */
+#define NFUNC 13
 static const char *const FUNC_NAMES[NFUNC] = {
     "mass_matrix", "coriolis_matrix", "coriolis_vector", "gravity", "inverse_dynamics", "nle",
+    "pose", "jacobian", "jacobian_local", "jacobian_dot_qd",
+    "inverse_dynamics_derivatives", "forward_dynamics_derivatives", "mass_matrix_inverse",
 };
 
 static int func_index(const char *name) {
@@ -27,8 +31,18 @@ static int func_index(const char *name) {
     exit(2);
 }
 
-/* Output length of function f for a robot with n joints. */
-static int func_outlen(int f, int n) { return (f == 0 || f == 1) ? n * n : n; }
+/* Output length of function f for a robot with n joints: pose 4x4, Jacobians 6xn, Jdot qd 6,
+ * the two derivative functions two n x n matrices one after the other (d/dq, then d/dqd). */
+static int func_outlen(int f, int n) {
+    switch (f) {
+    case 0: case 1: case 12: return n * n;
+    case 6: return 16;
+    case 7: case 8: return 6 * n;
+    case 9: return 6;
+    case 10: case 11: return 2 * n * n;
+    default: return n;
+    }
+}
 
 static double now_ns(void) {
     struct timespec ts;

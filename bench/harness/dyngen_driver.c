@@ -1,12 +1,13 @@
 /* Driver for dyngen's generated C (see common.h for the command line).
  * dyngen_robots.inc (written by bench/compare.py) includes the generated headers and
- * defines ROBOTS[] with each robot's five functions. */
+ * defines ROBOTS[] with each robot's functions (the frame functions are those of its tip). */
 #define _POSIX_C_SOURCE 199309L
 #include "common.h"
 
 typedef void (*fn_q)(const double *, double *);
 typedef void (*fn_qv)(const double *, const double *, double *);
 typedef void (*fn_qva)(const double *, const double *, const double *, double *);
+typedef void (*fn_qva2)(const double *, const double *, const double *, double *, double *);
 
 struct robot {
     const char *name;
@@ -17,6 +18,13 @@ struct robot {
     fn_q gravity;
     fn_qva inverse_dynamics;
     fn_qv bias_torques;
+    fn_q pose;
+    fn_q jacobian;
+    fn_q jacobian_local;
+    fn_qv jacobian_dot_qd;
+    fn_qva2 inverse_dynamics_derivatives;
+    fn_qva2 forward_dynamics_derivatives;
+    fn_q mass_matrix_inverse;
 };
 
 #include "dyngen_robots.inc"
@@ -44,12 +52,20 @@ static double run(int f, long n, long start) {
     case 3: LOOP(R->gravity(Q + k, OUT))
     case 4: LOOP(R->inverse_dynamics(Q + k, QD + k, QDD + k, OUT))
     case 5: LOOP(R->bias_torques(Q + k, QD + k, OUT))
+    case 6: LOOP(R->pose(Q + k, OUT))
+    case 7: LOOP(R->jacobian(Q + k, OUT))
+    case 8: LOOP(R->jacobian_local(Q + k, OUT))
+    case 9: LOOP(R->jacobian_dot_qd(Q + k, QD + k, OUT))
+    case 10: LOOP(R->inverse_dynamics_derivatives(Q + k, QD + k, QDD + k, OUT, OUT + DOF * DOF))
+    case 11: LOOP(R->forward_dynamics_derivatives(Q + k, QD + k, QDD + k, OUT, OUT + DOF * DOF))
+    case 12: LOOP(R->mass_matrix_inverse(Q + k, OUT))
 #undef LOOP
     }
     return acc;
 }
 
-/* Outputs at state k into out (matrices row-major; "nle" is C qd + G + tau_f: bias_torques). */
+/* Outputs at state k into out (matrices row-major; "nle" is C qd + G + tau_f: bias_torques;
+ * forward_dynamics_derivatives gets the state's qdd vector as tau). */
 static void eval(int f, int k, double *out) {
     const double *q = Q + k * DOF, *qd = QD + k * DOF, *qdd = QDD + k * DOF;
     switch (f) {
@@ -59,6 +75,13 @@ static void eval(int f, int k, double *out) {
     case 3: R->gravity(q, out); break;
     case 4: R->inverse_dynamics(q, qd, qdd, out); break;
     case 5: R->bias_torques(q, qd, out); break;
+    case 6: R->pose(q, out); break;
+    case 7: R->jacobian(q, out); break;
+    case 8: R->jacobian_local(q, out); break;
+    case 9: R->jacobian_dot_qd(q, qd, out); break;
+    case 10: R->inverse_dynamics_derivatives(q, qd, qdd, out, out + DOF * DOF); break;
+    case 11: R->forward_dynamics_derivatives(q, qd, qdd, out, out + DOF * DOF); break;
+    case 12: R->mass_matrix_inverse(q, out); break;
     }
 }
 

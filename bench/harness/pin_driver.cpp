@@ -5,6 +5,12 @@
 #include <pinocchio/algorithm/crba.hpp>
 #include <pinocchio/algorithm/rnea.hpp>
 #include <pinocchio/algorithm/compute-all-terms.hpp>
+#include <pinocchio/algorithm/kinematics.hpp>
+#include <pinocchio/algorithm/frames.hpp>
+#include <pinocchio/algorithm/jacobian.hpp>
+#include <pinocchio/algorithm/aba.hpp>
+#include <pinocchio/algorithm/rnea-derivatives.hpp>
+#include <pinocchio/algorithm/aba-derivatives.hpp>
 
 #include <vector>
 
@@ -14,6 +20,7 @@ struct ModelEntry {
   const char *name;
   void (*build)(pinocchio::Model &);
   const double *friction;  // F_v, F_c+, F_c- per joint, or nullptr: dyngen's tau includes it, rnea does not
+  bool tip_is_joint;       // the frame "tip" (dyngen's tip frame) coincides with its joint's frame
 };
 
 #include "pin_models.inc"
@@ -27,6 +34,54 @@ static int DOF, MASK;
 static std::vector<Eigen::VectorXd> Q, QD, QDD;
 static Eigen::VectorXd ZERO;
 static const double *FR;
+static bool TIP_IS_JOINT;
+static pinocchio::JointIndex TJ;  // the tip frame's joint
+static pinocchio::FrameIndex TF;  // the tip frame
+static Data::Matrix6x JAC;
+static Eigen::VectorXd TAU;
+
+// Pinocchio's tip kinematics: of the joint when the tip frame is the joint frame (no frame
+// placement to apply), else of the frame "tip" (oMi * placement).
+static inline const pinocchio::SE3 &tip_pose() {
+  return TIP_IS_JOINT ? D->oMi[TJ] : pinocchio::updateFramePlacement(*M, *D, TF);
+}
+static inline void tip_jacobian(pinocchio::ReferenceFrame rf) {
+  if (TIP_IS_JOINT)
+    pinocchio::getJointJacobian(*M, *D, TJ, rf, JAC);
+  else
+    pinocchio::getFrameJacobian(*M, *D, TF, rf, JAC);
+}
+static inline pinocchio::Motion tip_classical_acceleration() {
+  return TIP_IS_JOINT ? pinocchio::getClassicalAcceleration(*M, *D, TJ, pinocchio::LOCAL_WORLD_ALIGNED)
+                      : pinocchio::getFrameClassicalAcceleration(*M, *D, TF, pinocchio::LOCAL_WORLD_ALIGNED);
+}
+
+// Fills the strictly lower triangle from the upper one (what Pinocchio leaves to the user).
+template <typename Mat>
+static inline void symmetrise(Mat &m) {
+  m.template triangularView<Eigen::StrictlyLower>() = m.transpose().template triangularView<Eigen::StrictlyLower>();
+}
+
+// Friction in the derivatives: d tau_f / d qd = diag(F_v) (the Coulomb term's derivative is 0).
+static inline void add_friction_dtau_dqd() {
+  for (int j = 0; j < DOF; ++j) D->dtau_dv(j, j) += FR[3 * j];
+}
+
+// qdd = aba(q, qd, tau - tau_f(qd)): d qdd / d qd = Pinocchio's ddq_dv - B^-1 diag(F_v).
+static inline void aba_derivatives(const Eigen::VectorXd &q, const Eigen::VectorXd &qd, const Eigen::VectorXd &tau) {
+  if (!FR) {
+    pinocchio::computeABADerivatives(*M, *D, q, qd, tau);
+    return;
+  }
+  TAU = tau;
+  for (int j = 0; j < DOF; ++j) {
+    const double v = qd[j];
+    TAU[j] -= FR[3 * j] * v + (v > 0 ? FR[3 * j + 1] : v < 0 ? -FR[3 * j + 2] : 0.0);
+  }
+  pinocchio::computeABADerivatives(*M, *D, q, qd, TAU);
+  symmetrise(D->Minv);
+  for (int j = 0; j < DOF; ++j) D->ddq_dv.col(j) -= FR[3 * j] * D->Minv.col(j);
+}
 
 // tau += F_v qd + F_c+ (qd > 0), F_v qd - F_c- (qd < 0), as dyngen's inverse dynamics.
 static inline void add_friction(Eigen::VectorXd &tau, const Eigen::VectorXd &qd) {
@@ -65,14 +120,34 @@ static double run(int f, long n, long start) {
         LOOP(pinocchio::nonLinearEffects(*M, *D, Q[k], QD[k]); acc += D->nle[0] + D->nle[last])
       }
       break;
+    case 6: LOOP(pinocchio::forwardKinematics(*M, *D, Q[k]); const pinocchio::SE3 &T = tip_pose();
+                 acc += T.translation()[0] + T.rotation()(2, 2))
+    case 7: LOOP(pinocchio::computeJointJacobians(*M, *D, Q[k]); tip_jacobian(pinocchio::LOCAL_WORLD_ALIGNED);
+                 acc += JAC(0, 0) + JAC(5, last))
+    case 8: LOOP(pinocchio::computeJointJacobians(*M, *D, Q[k]); tip_jacobian(pinocchio::LOCAL);
+                 acc += JAC(0, 0) + JAC(5, last))
+    case 9: LOOP(pinocchio::forwardKinematics(*M, *D, Q[k], QD[k], ZERO); const pinocchio::Motion a = tip_classical_acceleration();
+                 acc += a.linear()[0] + a.angular()[2])
+    case 10:
+      if (FR) {
+        LOOP(pinocchio::computeRNEADerivatives(*M, *D, Q[k], QD[k], QDD[k]); add_friction_dtau_dqd();
+             acc += D->dtau_dq(0, 0) + D->dtau_dv(last, last))
+      } else {
+        LOOP(pinocchio::computeRNEADerivatives(*M, *D, Q[k], QD[k], QDD[k]); acc += D->dtau_dq(0, 0) + D->dtau_dv(last, last))
+      }
+      break;
+    case 11: LOOP(aba_derivatives(Q[k], QD[k], QDD[k]); acc += D->ddq_dq(0, 0) + D->ddq_dv(last, last))
+    case 12: LOOP(pinocchio::computeMinverse(*M, *D, Q[k]); symmetrise(D->Minv); acc += D->Minv(0, 0) + D->Minv(last, last))
 #undef LOOP
   }
   return acc;
 }
 
-// Outputs at state k, row-major; the mass matrix with its lower triangle filled from the upper.
+// Outputs at state k, row-major; the mass matrix with its lower triangle filled from the upper;
+// the derivative functions d/dq then d/dqd; forward_dynamics_derivatives with tau = the state's qdd.
 static void eval(int f, int k, double *out) {
   Eigen::MatrixXd m;
+  const int nn = DOF * DOF;
   switch (f) {
     case 0:
       m = pinocchio::crba(*M, *D, Q[k]);
@@ -90,6 +165,42 @@ static void eval(int f, int k, double *out) {
       pinocchio::nonLinearEffects(*M, *D, Q[k], QD[k]);
       if (FR) add_friction(D->nle, QD[k]);
       m = D->nle;
+      break;
+    case 6:
+      pinocchio::forwardKinematics(*M, *D, Q[k]);
+      m = tip_pose().toHomogeneousMatrix();
+      break;
+    case 7:
+    case 8:
+      JAC.setZero();
+      pinocchio::computeJointJacobians(*M, *D, Q[k]);
+      tip_jacobian(f == 7 ? pinocchio::LOCAL_WORLD_ALIGNED : pinocchio::LOCAL);
+      m = JAC;
+      break;
+    case 9: {
+      pinocchio::forwardKinematics(*M, *D, Q[k], QD[k], ZERO);
+      m = tip_classical_acceleration().toVector();
+      break;
+    }
+    case 10: {
+      pinocchio::computeRNEADerivatives(*M, *D, Q[k], QD[k], QDD[k]);
+      if (FR) add_friction_dtau_dqd();
+      Eigen::MatrixXd a = D->dtau_dq, b = D->dtau_dv;
+      for (int i = 0; i < DOF; ++i)
+        for (int j = 0; j < DOF; ++j) out[i * DOF + j] = a(i, j), out[nn + i * DOF + j] = b(i, j);
+      return;
+    }
+    case 11: {
+      aba_derivatives(Q[k], QD[k], QDD[k]);
+      Eigen::MatrixXd a = D->ddq_dq, b = D->ddq_dv;
+      for (int i = 0; i < DOF; ++i)
+        for (int j = 0; j < DOF; ++j) out[i * DOF + j] = a(i, j), out[nn + i * DOF + j] = b(i, j);
+      return;
+    }
+    case 12:
+      pinocchio::computeMinverse(*M, *D, Q[k]);
+      symmetrise(D->Minv);
+      m = D->Minv;
       break;
   }
   for (int i = 0; i < m.rows(); ++i)
@@ -111,6 +222,13 @@ int main(int argc, char **argv) {
   M = new Model();
   entry->build(*M);
   FR = entry->friction;
+  TIP_IS_JOINT = entry->tip_is_joint;
+  TF = M->getFrameId("tip");
+  if (TF >= (pinocchio::FrameIndex)M->nframes) {
+    fprintf(stderr, "model %s has no frame 'tip'\n", argv[1]);
+    return 2;
+  }
+  TJ = M->frames[TF].parentJoint;
   M0 = new Model(*M);
   M0->gravity.setZero();
   D = new Data(*M);
@@ -125,6 +243,8 @@ int main(int argc, char **argv) {
     QDD.push_back(Eigen::Map<Eigen::VectorXd>(qdd + k * DOF, DOF));
   }
   ZERO = Eigen::VectorXd::Zero(DOF);
+  TAU = Eigen::VectorXd::Zero(DOF);
+  JAC = Data::Matrix6x::Zero(6, DOF);
   double acc = 0.0;
   if (strcmp(argv[3], "time") == 0 && argc == 6) {
     const int batches = atoi(argv[4]);
@@ -144,7 +264,7 @@ int main(int argc, char **argv) {
     acc = run(func_index(argv[4]), atol(argv[5]), 0);
   } else if (strcmp(argv[3], "values") == 0 && argc == 6) {
     const int n = atoi(argv[4]);
-    std::vector<double> out(DOF * DOF);
+    std::vector<double> out(2 * DOF * DOF + 16);
     FILE *fp = fopen(argv[5], "w");
     for (int f = 0; f < NFUNC; ++f)
       for (int k = 0; k < n; ++k) {
