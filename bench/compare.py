@@ -202,7 +202,7 @@ def find_pinocchio() -> dict:
         roots += [Path(p).parent / "cmeel.prefix" for p in cmeel.__path__]
     except ImportError:
         pass
-    roots += [Path(p).parent / "cmeel.prefix" for p in sys.path if p.endswith("site-packages")]
+    roots += [Path(p) / "cmeel.prefix" for p in sys.path if p.endswith("site-packages")]
     roots += [Path(pinocchio.__file__).resolve().parents[i] for i in range(2, 6)]
 
     def first(rel: str) -> Path | None:
