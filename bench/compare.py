@@ -51,8 +51,9 @@ Functions, dyngen / Pinocchio:
   mass_matrix_inverse           B^-1 / computeMinverse, the lower triangle filled from the upper
 
 dyngen's tip frame is link frame n: for modified DH the last joint's frame, for standard DH
-that frame times S_n = Rz(theta_n) Tz(d_n) Tx(a_n) Rx(alpha_n), for a URDF the TIP link's
-frame; Pinocchio's model carries it as the frame "tip". Friction: Pinocchio has none, so its
+that frame times S_n = Rz(theta_n) Tz(d_n) Tx(a_n) Rx(alpha_n), for a URDF dyngen's default
+frame, the chain's last link (panda_link7 with --tip panda_hand); Pinocchio's model carries it
+as the frame "tip". Friction: Pinocchio has none, so its
 derivative diag(F_v) (the Coulomb term's derivative is 0 away from qd = 0, and dyngen defines
 it as 0 there) is added to Pinocchio's results, inside the timed loop.
 
