@@ -299,11 +299,13 @@ class BenchRobot:
     friction: tuple[float, ...] | None  # F_v, F_c+, F_c- per joint
     tip_is_joint: bool  # the tip frame is the last joint's frame (Pinocchio's joint calls apply)
     dh: pm.DHRobot | None = None
+    frame: str | None = None  # the frame compared (URDF: the last link's, --frames)
 
     @property
     def generate_args(self) -> list[str]:
         """dyngen generate's arguments for this robot (besides target and output)."""
         extra = ["--prefix", self.name] if self.dh is None else []
+        extra += ["--frames", self.frame] if self.frame else []
         return [str(self.path), *(["--tip", self.tip] if self.tip else []), *extra]
 
 
@@ -346,8 +348,9 @@ def load_bench_robot(spec: Path) -> BenchRobot:
         fail(
             f"{path}: joint order differs: Pinocchio {list(model.names[1:])}, dyngen {robot.joint_names}"
         )
-    # dyngen's default frame: the last link of the chain (with --tip panda_hand: panda_link7,
-    # the hand merged into it), the same URDF link frame as Pinocchio's frame of that name
+    # the last link of the chain (with --tip panda_hand: panda_link7, the hand merged into
+    # it; dyngen's default would be panda_hand), the same URDF link frame as Pinocchio's
+    # frame of that name, which is its last joint's frame
     frame = robot.link_name(len(robot.links) - 1)
     if not model.existFrame(frame):
         fail(f"{path}: Pinocchio's model has no frame {frame!r}")
@@ -359,7 +362,7 @@ def load_bench_robot(spec: Path) -> BenchRobot:
         + (f" --tip {tip}" if tip else "")
         + f", tip frame {frame})"
     )
-    return BenchRobot(name, path, tip or None, robot.dof, label, builder, None, tip_ok)
+    return BenchRobot(name, path, tip or None, robot.dof, label, builder, None, tip_ok, frame=frame)
 
 
 def python_check(robot: BenchRobot, states: int) -> dict[str, float]:
