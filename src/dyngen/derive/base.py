@@ -1,9 +1,9 @@
 """Base parameters: the identifiable linear combinations of the standard parameters.
 
 Found numerically (after Gautier 1990): Y is stacked at random states into W; scanning
-its columns in standard-parameter order, a column that is not a combination of the ones
-kept before it is independent (Gram–Schmidt; the same rank as QR with column pivoting,
-but a canonical choice). The others are combinations Y_d = Y_b K, so Y π = Y_b β with the
+its columns in :func:`scan_order` (Khalil's kept parameters first), a column that is not a
+combination of the ones kept before it is independent (Gram–Schmidt; the same rank as QR
+with column pivoting, but a canonical choice). The others are combinations Y_d = Y_b K, so Y π = Y_b β with the
 base parameters β = π_b + K π_d.
 """
 
@@ -81,6 +81,27 @@ def observation_matrix(robot: Robot, y: Sequence[Sequence[Expr]]):
     return w.reshape(SAMPLES * n, p)
 
 
+#: Within a link's ten (m, mc_x, mc_y, mc_z, I_xx, I_xy, I_xz, I_yy, I_yz, I_zz): the
+#: parameters Khalil's regrouping keeps, and those it folds into others (Khalil & Dombre,
+#: *Modeling, Identification and Control of Robots*, §12.5).
+KHALIL_KEPT = (4, 5, 6, 8, 9, 1, 2)  # XX, XY, XZ, YZ, ZZ, MX, MY
+KHALIL_FOLDED = (7, 3, 0)  # YY, MZ, M
+
+
+def scan_order(links: int, dof: int) -> list[int]:
+    """The order in which columns are offered as independent: every link's XX, XY, XZ, YZ,
+    ZZ, MX, MY (link 1 first), then the joints' I_a, F_v, F_c⁺, F_c⁻, then every link's YY,
+    MZ, M. Khalil's rules eliminate exactly the last group, so the combinations come out as
+    his (XXR = XX − YY + …, MXR = MX + a·M …, ZZR = ZZ + …) with coefficients of the size
+    of the geometry, instead of pivots such as 2426.65·I_yy3 that scanning m first gives
+    on the PUMA 560 (a 1/a² blow-up).
+    """
+    order = [10 * i + k for i in range(links) for k in KHALIL_KEPT]
+    order += list(range(10 * links, 10 * links + 4 * dof))
+    order += [10 * i + k for i in range(links) for k in KHALIL_FOLDED]
+    return order
+
+
 def independent_columns(w, tolerance: float = INDEPENDENCE_TOLERANCE) -> list[int]:
     """The columns of W kept as independent, scanned in standard-parameter order.
 
@@ -135,7 +156,8 @@ def _base_parameters(
 
     p = len(pi)
     w = observation_matrix(robot, y)
-    independent = independent_columns(w)
+    order = scan_order(len(robot.links), robot.dof)
+    independent = sorted(order[k] for k in independent_columns(w[:, order]))
     rank = len(independent)
     dependent = [k for k in range(p) if k not in set(independent)]
     # K from column-scaled W (the columns' sizes differ by 1e4), so that it is accurate far
