@@ -18,6 +18,7 @@ from conftest import ROOT, assert_close, compile_shared, load_module, random_sta
 from test_dynamics import TOLERANCE
 
 from dyngen.check import CDynamics
+from dyngen.derive.frames import default_frame
 from dyngen.frontend import load_robot_file
 from dyngen.reference import ReferenceRobot
 
@@ -76,7 +77,7 @@ def test_urdf_robot_matches_the_reference(name, args, tmp_path):
     compare(lib, reference, 1, f"{name}{args} C")
     compare(module, reference, 2, f"{name}{args} NumPy")
     # the tip frame's pose and Jacobian, named after its URDF link
-    tip = robot.link_name(len(robot.links) - 1)
+    tip = default_frame(robot)
     q = np.random.default_rng(3).uniform(-1, 1, robot.dof)
     (pose,) = lib.call(f"pose_{tip}", [q], [(4, 4)])
     assert_close(pose, reference.frame_pose(tip, q), 1e-12, "pose")

@@ -664,7 +664,6 @@ def assemble(
         frames=tuple(frame_list + explicit),
         base_name=root,
         notes=tuple(notes),
-        tip=options.tip,
     )
 
 

@@ -296,12 +296,10 @@ def check_robot(
             else ReferenceRobot.from_yaml(reference_text)
         )
         rng = np.random.default_rng(seed)
-        from .derive.frames import frame_names
+        from .derive.frames import default_frame
         from .pipeline import frame_symbol
 
-        tip = (
-            robot.tip if robot.tip in frame_names(robot) else robot.link_name(len(robot.links) - 1)
-        )
+        tip = default_frame(robot)
         suffix = {name: f"_{frame_symbol(tip)}" for name in FRAME_FUNCTIONS}
         present = {
             name

@@ -186,7 +186,6 @@ class Robot:
     frames: tuple[Frame, ...] = ()
     base_name: str = "base"
     notes: tuple[str, ...] = ()  # what the front end did that a user should know (info prints it)
-    tip: str | None = None  # the link named by --tip or 'tip:' (a link or, merged, a frame)
 
     @property
     def parents(self) -> tuple[int, ...]:

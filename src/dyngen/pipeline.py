@@ -60,11 +60,10 @@ def function_specs(
         functions among these; naming a derivative function includes it without
         ``--derivatives``. An unknown name is an input error.
     """
-    from .derive.frames import frame_names
+    from .derive.frames import default_frame, frame_names
 
     known = frame_names(robot)
-    tip = robot.tip if robot.tip in known else robot.link_name(len(robot.links) - 1)
-    chosen = list(frames) if frames is not None else [tip]
+    chosen = list(frames) if frames is not None else [default_frame(robot)]
     problems = []
     for name in chosen:
         if name not in known:

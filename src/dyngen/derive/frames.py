@@ -42,6 +42,17 @@ def frame_names(robot: Robot) -> list[str]:
     return [robot.link_name(i) for i in range(len(robot.links))] + [f.name for f in robot.frames]
 
 
+def default_frame(robot: Robot) -> str:
+    """The frame that gets functions when none is chosen: the tip, the last link.
+
+    With ``--tip LINK`` that is LINK or, when LINK hangs on a fixed joint and was merged
+    into the last movable link (the Panda's hand), that link: the merged link is then a
+    named frame, which ``--frames`` selects, and a robot file written by ``convert``
+    generates the same functions as the URDF it came from.
+    """
+    return robot.link_name(len(robot.links) - 1)
+
+
 def frame_kinematics(robot: Robot, sym: Symbols, names: list[str]) -> list[FrameKinematics]:
     """Pose, Jacobians and J̇ q̇ of each named frame (see the module docstring)."""
     graph = sym.graph
