@@ -86,8 +86,8 @@ def cylindrical():
     return robot, closed_form(robot)
 
 
-def test_planar_2r_equals_textbook_and_is_short(planar):
-    robot, closed = planar
+def planar_2r_textbook(closed):
+    """The textbook's B, C, G for robots/planar2r.yaml's numbers, in the closed form's symbols."""
     data = yaml.safe_load((ROBOTS / "planar2r.yaml").read_text())
     (k1, k2) = data["links"]
     a1 = exact(k1["a"])
@@ -95,8 +95,13 @@ def test_planar_2r_equals_textbook_and_is_short(planar):
     l1, l2 = a1 + exact(k1["com"][0]), exact(k2["a"]) + exact(k2["com"][0])
     i1, i2 = exact(k1["inertia"]["izz"]), exact(k2["inertia"]["izz"])
     g = -exact(data["gravity"][1])
+    return textbook_2r(closed.q, closed.qd, a1, m1, m2, l1, l2, i1, i2, g)
+
+
+def test_planar_2r_equals_textbook_and_is_short(planar):
+    robot, closed = planar
     q, qd = closed.q, closed.qd
-    big_b, big_c, big_g = textbook_2r(q, qd, a1, m1, m2, l1, l2, i1, i2, g)
+    big_b, big_c, big_g = planar_2r_textbook(closed)
     for i in range(2):
         assert_equal(closed.gravity[i], big_g[i], f"G{i + 1}")
         for j in range(2):
@@ -357,14 +362,7 @@ def test_planar_2r_as_joint_frames_equals_the_textbook_too():
         reach = a
     twin = replace(robot, convention=Convention.FRAMES, links=tuple(links))
     closed = closed_form(twin)
-    data = yaml.safe_load((ROBOTS / "planar2r.yaml").read_text())
-    (k1, k2) = data["links"]
-    a1 = exact(k1["a"])
-    m1, m2 = exact(k1["mass"]), exact(k2["mass"])
-    l1, l2 = a1 + exact(k1["com"][0]), exact(k2["a"]) + exact(k2["com"][0])
-    i1, i2 = exact(k1["inertia"]["izz"]), exact(k2["inertia"]["izz"])
-    g = -exact(data["gravity"][1])
-    big_b, big_c, big_g = textbook_2r(closed.q, closed.qd, a1, m1, m2, l1, l2, i1, i2, g)
+    big_b, big_c, big_g = planar_2r_textbook(closed)
     for i in range(2):
         assert_equal(closed.gravity[i], big_g[i], f"G{i + 1}")
         for j in range(2):
