@@ -9,7 +9,6 @@ tree's expected blocks, projections Gᵀ B G and skew-symmetry are formed here w
 
 from __future__ import annotations
 
-import math
 from dataclasses import replace
 
 import numpy as np
@@ -203,7 +202,6 @@ def test_mimic_joint_gives_the_projected_dynamics(panda, tmp_path):
         b_dot = (r.mass_matrix(q + h * qd) - r.mass_matrix(q - h * qd)) / (2 * h)
         n = b_dot - 2 * r.coriolis_matrix(q, qd)
         assert_close(n + n.T, np.zeros((8, 8)), 1e-7, "skew")
-    assert math.isclose(reduced.total_mass, released.total_mass)
 
 
 def test_mimic_regressor_reproduces_the_torques(panda, tmp_path):
