@@ -132,6 +132,8 @@ PANDA_TARGETS = {
     "inverse_dynamics": 751,
     "gravity": 360,
     "coriolis_matrix": 2064,
+    # issue 16: C qd + G (bias_torques) at most 0.3 x CasADi's 2436, on every Panda parameter set
+    "nle": 731,
     # issue 16 (0.15 x / 0.2 x Pinocchio's figures below)
     "inverse_dynamics_derivatives": 3670,
     "forward_dynamics_derivatives": 7260,
