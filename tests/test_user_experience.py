@@ -291,7 +291,7 @@ def _undefined_libm_symbols(source, tmp_path) -> set[str]:
 
     from conftest import require_tool
 
-    from dyngen.emit import _LIBM
+    from dyngen.emit.c import _LIBM
 
     gcc, nm = require_tool("gcc"), require_tool("nm", "binutils")
     obj = tmp_path / "unit.o"
