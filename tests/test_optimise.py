@@ -8,10 +8,12 @@ from fractions import Fraction
 import pytest
 from conftest import ROOT
 
+from dyngen.emit.c import _spill_count
+from dyngen.emit.c import statements as c_statements
 from dyngen.emit.printers import CPrinter
 from dyngen.expr import ExprGraph
 from dyngen.load import load_robot
-from dyngen.optimise import Input, Literal, Op, Store, Temp, Trig, _spill_count, schedule
+from dyngen.optimise import Input, Literal, Op, Store, Temp, Trig, schedule
 from dyngen.pipeline import GenerateConfig, code_unit
 
 
@@ -20,7 +22,7 @@ def c_lines(outputs, symbols):
     printer = CPrinter(fma="F")
     return program, [
         (f"t{s.temp}" if hasattr(s, "temp") else f"out[{s.index}]") + " = " + printer.term(s.term)
-        for s in program.statements
+        for s in c_statements(program)
     ]
 
 
@@ -29,8 +31,8 @@ def test_statements_hold_one_operation_or_one_fused_product():
     a, b, c, d = (g.symbol(n) for n in "abcd")
     deep = (a + b) * (c - d) + g.sin(a) * (b + c)
     program, lines = c_lines([deep, (a + b) * d], [a, b, c, d])
-    assert len(program.assigns) < len(program.statements)  # the trees were split
-    for s in program.statements:
+    assert len(program.assigns) < len(c_statements(program))  # the trees were split
+    for s in c_statements(program):
         t = s.term
         if isinstance(t, Op):
             for x in t.args:  # only a product inside a sum stays inlined
@@ -45,7 +47,7 @@ def test_a_product_read_by_a_sum_and_a_difference_stays_one_product():
     a, b, q = g.symbol("a"), g.symbol("b"), g.symbol("q")
     p = a * b
     program, lines = c_lines([(p + q) * a, (p - q) * b], [a, b, q])
-    products = [s for s in program.statements if isinstance(s.term, Op) and s.term.op == "mul"]
+    products = [s for s in c_statements(program) if isinstance(s.term, Op) and s.term.op == "mul"]
     shared = [s for s in products if s.term.args == (Input("x", 0), Input("x", 1))]
     assert len(shared) == 1
     t = f"t{shared[0].temp}"
@@ -124,7 +126,7 @@ def test_statements_compute_what_the_program_computes_bit_for_bit(robot):
         p = f.program
         inputs = {a: [rng.uniform(-2, 2) for _ in range(64)] for a in ("q", "qd", "qdd", "tau")}
         trees = evaluate_as_printed([*p.assigns, *p.stores], p.angles, inputs)
-        split = evaluate_as_printed(p.statements, p.angles, inputs)
+        split = evaluate_as_printed(c_statements(p), p.angles, inputs)
         assert split.keys() == trees.keys()
         for k, v in trees.items():
             assert split[k] == v or (math.isnan(v) and math.isnan(split[k])), (f.spec.name, k)

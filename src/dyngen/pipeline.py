@@ -14,7 +14,6 @@ from .expr import ancestors, evaluate, evaluate_batch
 from .functions import (
     DERIVATIVE_FUNCTIONS,
     FUNCTIONS,
-    SCALAR,
     Function,
     check_selection,
     frame_functions,
@@ -172,11 +171,6 @@ def code_unit(robot: Robot, config: GenerateConfig, stages: Stages = NO_STAGES) 
                 only=config.functions,
             )
         )
-    if Target.C in config.targets:
-        with stages.stage("optimise (C statement order)"):
-            for f in functions:
-                if f.spec.kind != SCALAR:  # the C template prints a scalar's trees
-                    _ = f.program.statements  # cached on the program: computed once, here
     routes = sorted({f.method.value for f in functions})
     return CodeUnit(
         robot,

@@ -7,9 +7,12 @@ calls) and the table of 2/π bits of the libm-free sincos.
 
 from __future__ import annotations
 
+import heapq
 import re
-from typing import TYPE_CHECKING, Any
+from collections.abc import Sequence
+from typing import TYPE_CHECKING, Any, cast
 
+from ..expr import ADD, MUL, SUB
 from ..functions import (
     BASE_REGRESSOR,
     JACOBIAN,
@@ -20,6 +23,7 @@ from ..functions import (
     SPATIAL,
     GeneratedFunction,
 )
+from ..optimise import Assign, Input, Literal, Op, Program, Store, Temp, Term, Trig
 from .printers import CPrinter
 
 if TYPE_CHECKING:
@@ -42,8 +46,6 @@ def file_names(prefix: str) -> dict[str, str]:
 
 def _angle_array(angles) -> str | None:
     """``q`` or ``&q[2]`` when the angles are consecutive elements of one input array."""
-    from ..optimise import Input
-
     if not all(isinstance(a, Input) for a in angles):
         return None
     first = angles[0]
@@ -91,6 +93,7 @@ def context(unit: CodeUnit) -> dict[str, Any]:
         "two_over_pi": _two_over_pi_words(39 if unit.precision == "double" else 9),
         "angle_array": _angle_array,
         "files": file_names(unit.prefix),
+        "statements": statements,
     }
 
 
@@ -182,3 +185,322 @@ def _two_over_pi_words(count: int) -> list[str]:
     value = (1 << (bits + 1)) * one // pi  # floor(2/pi * 2^bits)
     words = [0, 0] + [(value >> (32 * (count - 3 - k))) & 0xFFFFFFFF for k in range(count - 2)]
     return [f"0x{w:08x}u" for w in words]
+
+
+# -- statement order ----------------------------------------------------------------------
+def statements(program: Program) -> tuple[Assign | Store, ...]:
+    """The program as a compiler should see it: one operation (or one a·b ± c) per
+    statement, in an order that keeps few temporaries live at once.
+
+    1. Every inlined operand that is not a product feeding a sum gets its own
+       temporary (:func:`_split_for_registers`): an inlined subexpression is computed
+       where its user is, which keeps all of its operands live until then.
+    2. Greedy list scheduling for register pressure (:func:`_pressure_order`): of the
+       statements whose inputs are all known, the next is the one that changes the
+       number of live temporaries the least (a temporary dies at its last reader; an
+       assignment creates one). Stores come as soon as they pay off.
+    3. Ties in step 2 decide a great deal, and no one tie-break order suits every
+       function, so seven are tried: graph order and six depth-first orders from the
+       stores (:func:`_postorder_rank`). The order kept is the one that makes a
+       machine with 16 floating-point registers store the fewest temporaries
+       (:func:`_spill_count`); ties go to the first.
+    4. A product that only feeds p + q and p - q (or q - p) stays one product also in
+       GNU C mode, where the FMA macro is the fused builtin: its later use is written
+       p·1 ± q, a fused operation that rounds exactly as p ± q does
+       (:func:`_keep_sum_and_difference_products`).
+
+    Deterministic: a pure function of the program. The NumPy target prints
+    :attr:`Program.assigns` instead, whose statements are trees: fewer, longer lines cost
+    Python less (its batched kernels, :class:`.printers.UfuncPrinter`, reuse this order for
+    their buffers). What the order saves: bench/results/design.md.
+    """
+    memo = program.memo
+    if "c statements" not in memo:  # computed once per program (C and the NumPy kernels)
+        memo["c statements"] = _order_statements(program)
+    return cast(tuple[Assign | Store, ...], memo["c statements"])
+
+
+def _order_statements(program: Program) -> tuple[Assign | Store, ...]:
+    """:func:`statements`, computed."""
+    assigns, stores = _split_for_registers(program.assigns, program.stores)
+    statements: list[Assign | Store] = [*assigns, *stores]
+    reads = [_operands(s.term, []) for s in statements]
+    ranks = [list(range(len(statements)))]
+    tie_breaks: tuple[tuple[bool, bool, bool], ...] = (
+        (False, False, False),
+        (False, True, False),
+        (True, False, False),
+        (True, True, False),
+        (False, False, True),
+        (True, False, True),
+    )
+    if len(statements) > MANY_STATEMENTS:  # big trees' regressors: one candidate more only
+        tie_breaks = tie_breaks[:1]
+    for from_last_store, last_operand_first, largest_first in tie_breaks:
+        ranks.append(
+            _postorder_rank(statements, reads, from_last_store, last_operand_first, largest_first)
+        )
+    orders = [_pressure_order(statements, reads, rank) for rank in ranks]
+    best = min(orders, key=lambda order: _spill_count(order, reads))
+    return _keep_sum_and_difference_products([statements[k] for k in best])
+
+
+#: Above this many statements a function is ordered with two candidates instead of seven:
+#: the scheduling time grows faster than the program, and such functions (the regressors of
+#: trees with 15+ joints) are not the ones a controller calls at kHz rates. The bundled
+#: robots' largest function (the Panda's regressor) has 1476.
+MANY_STATEMENTS = 3000
+
+Operand = int | Input | Trig  # a temporary (by index) or a value that lives in memory
+
+
+def _operands(term: Term, out: list[Operand]) -> list[Operand]:
+    """The temporaries (as indices), inputs, sines and cosines a term reads, each once, in
+    reading order (literals are immediate operands and do not count)."""
+    if isinstance(term, Temp):
+        if term.index not in out:
+            out.append(term.index)
+    elif isinstance(term, Input | Trig):
+        if term not in out:
+            out.append(term)
+    elif isinstance(term, Op):
+        for a in term.args:
+            _operands(a, out)
+    return out
+
+
+def _postorder_rank(
+    statements: Sequence[Assign | Store],
+    reads: Sequence[list[Operand]],
+    from_last_store: bool,
+    last_operand_first: bool,
+    largest_first: bool,
+) -> list[int]:
+    """Each statement's position in a depth-first post-order walk from the stores: in store
+    order or from the last store, visiting a statement's operands in reading order, in
+    reverse, or the one with the largest expression tree first (Sethi and Ullman's rule
+    for trees: the operand that needs more registers goes first)."""
+    size = [1] * len(statements)
+    if largest_first:
+        for k in range(len(statements)):
+            size[k] = min(1 + sum(size[t] for t in reads[k] if isinstance(t, int)), 10**6)
+    rank = [0] * len(statements)
+    seen = [False] * len(statements)
+    n = 0
+    roots = [k for k, s in enumerate(statements) if isinstance(s, Store)]
+    for root in reversed(roots) if from_last_store else roots:
+        stack = [(root, False)]
+        while stack:
+            k, done = stack.pop()
+            if done:
+                rank[k] = n
+                n += 1
+                continue
+            if seen[k]:
+                continue
+            seen[k] = True
+            stack.append((k, True))
+            temps = [t for t in reads[k] if isinstance(t, int)]
+            if largest_first:
+                temps.sort(key=size.__getitem__)  # the stack pops the largest first
+            elif not last_operand_first:
+                temps.reverse()  # the stack pops the first operand first
+            stack.extend((t, False) for t in temps if not seen[t])
+    return rank
+
+
+def _spill_count(order: Sequence[int], reads: Sequence[list[Operand]], registers: int = 16) -> int:
+    """How many temporaries a machine with ``registers`` floating-point registers must store
+    to memory to run the statements in ``order``, with Belady's eviction (the value read
+    furthest in the future leaves; inputs, sines and cosines are in memory already).
+
+    The yardstick by which :func:`statements` chooses among candidate orders. It
+    does not predict a compiler's count exactly (gcc spills into integer registers, and
+    copies around destructive fused multiply-adds), but across the candidates of the
+    PUMA's and the Panda's functions it ranks them better than counting loads as well.
+    """
+    ids: dict[Operand, int] = {}  # operands numbered by first read: deterministic ties
+    read = [[ids.setdefault(v, len(ids)) for v in reads[k]] for k in order]
+    never = len(order)
+    upcoming = [never] * len(ids)
+    read_next: list[list[int]] = [[] for _ in order]  # per read, the operand's next read
+    for position in range(len(order) - 1, -1, -1):
+        read_next[position] = [upcoming[v] for v in read[position]]
+        for v in read[position]:
+            upcoming[v] = position
+    is_temp = [isinstance(v, int) for v in ids]
+    next_use = upcoming[:]  # of each operand, as of now
+    in_registers: set[int] = set()
+    stored = [False] * len(ids)
+
+    def make_room(keep: Sequence[int]) -> None:
+        if len(in_registers) < registers:
+            return
+        candidates = [v for v in in_registers if v not in keep]
+        if candidates:  # else: one operand comes from memory
+            victim = max(candidates, key=lambda v: (next_use[v], v))
+            in_registers.discard(victim)
+            if is_temp[victim] and next_use[victim] < never:
+                stored[victim] = True
+
+    for position, k in enumerate(order):
+        operands = read[position]
+        for v in operands:
+            if v not in in_registers:
+                make_room(operands)
+                in_registers.add(v)
+        for v, later in zip(operands, read_next[position], strict=True):
+            next_use[v] = later
+            if later == never:
+                in_registers.discard(v)
+        defined = ids.get(k)  # temp k is statement k; absent if nothing reads it
+        if defined is not None:
+            make_room(())
+            in_registers.add(defined)
+    return sum(stored)
+
+
+def _split_for_registers(
+    assigns: Sequence[Assign], stores: Sequence[Store]
+) -> tuple[list[Assign], list[Store]]:
+    """The same computation with every inlined operation in a statement of its own, except
+    a product that is an operand of a sum or difference (printed as one fused a·b ± c).
+
+    Temporaries are renumbered in graph order: an operand's new statement comes right
+    before its user's, so that ties in the scheduler still follow the graph.
+    """
+    renamed: dict[int, int] = {}
+    out: list[Assign] = []
+
+    def hoist(term: Term, stays: bool) -> Term:
+        """The term with its operands split out; itself too unless ``stays``."""
+        if isinstance(term, Temp):
+            return Temp(renamed[term.index])
+        if not isinstance(term, Op):
+            return term
+        sum_ = term.op in (ADD, SUB)
+        args = tuple(hoist(a, sum_ and isinstance(a, Op) and a.op == MUL) for a in term.args)
+        op = Op(term.op, args)
+        if stays:
+            return op
+        out.append(Assign(len(out), op))
+        return Temp(len(out) - 1)
+
+    for a in assigns:
+        term = hoist(a.term, True)
+        renamed[a.temp] = len(out)
+        out.append(Assign(len(out), term))
+    split_stores = [Store(s.array, s.index, hoist(s.term, True)) for s in stores]  # appends
+    return out, split_stores
+
+
+def _keep_sum_and_difference_products(
+    ordered: list[Assign | Store],
+) -> tuple[Assign | Store, ...]:
+    """Write the later of the two uses of each product p read only by p + q and p - q (or
+    q - p, the same q) as p·1 ± q, which the C printer fuses into one call.
+
+    In GNU C mode gcc contracts a product across statements when every reader adds or
+    subtracts it: the pair becomes two fused operations on p's two factors and q, three
+    values still live, and each then costs a register copy (without this rewrite GNU C
+    builds run more instructions than -std=c99 ones; with it both run the same number:
+    bench/results/design.md). A reader that is a call keeps the product; p·1 + q
+    rounds exactly as p + q, and the product dies there, so the fused operation overwrites
+    it in place. (The off-diagonal pairs ω_x ω_y ± ω̇_z of Khalil's U = S(ω̇) + S(ω)² in
+    the Newton-Euler pass are this pattern.)
+    """
+    products = {
+        s.temp
+        for s in ordered
+        if isinstance(s, Assign) and isinstance(s.term, Op) and s.term.op == MUL
+    }
+    uses: dict[int, list[tuple[int, Op]]] = {}  # product → (statement, the sum reading it)
+    disqualified: set[int] = set()
+
+    def walk(term: Term, position: int, parent: Op | None) -> None:
+        if isinstance(term, Temp) and term.index in products:
+            if (
+                parent is not None
+                and parent.op in (ADD, SUB)
+                and not any(isinstance(a, Op) and a.op == MUL for a in parent.args)
+            ):  # a plain sum
+                uses.setdefault(term.index, []).append((position, parent))
+            else:
+                disqualified.add(term.index)
+        elif isinstance(term, Op):
+            for a in term.args:
+                walk(a, position, term)
+
+    for position, s in enumerate(ordered):
+        walk(s.term, position, None)
+    rewrite: dict[int, tuple[int, Op]] = {}  # statement → (product, the sum to rewrite)
+    for p, readers in uses.items():
+        if p in disqualified or len(readers) != 2:
+            continue
+        (_, first), (position, second) = readers
+        q1, q2 = (next((a for a in s.args if a != Temp(p)), None) for s in (first, second))
+        if q1 is not None and q1 == q2 and {first.op, second.op} == {ADD, SUB}:
+            rewrite.setdefault(position, (p, second))
+
+    def fix(term: Term, p: int, target: Op) -> Term:
+        if term is target:
+            return Op(
+                term.op,
+                tuple(Op(MUL, (a, Literal(1.0))) if a == Temp(p) else a for a in term.args),
+            )
+        if isinstance(term, Op):
+            return Op(term.op, tuple(fix(a, p, target) for a in term.args))
+        return term
+
+    out: list[Assign | Store] = []
+    for position, s in enumerate(ordered):
+        if position in rewrite:
+            term = fix(s.term, *rewrite[position])
+            s = Assign(s.temp, term) if isinstance(s, Assign) else Store(s.array, s.index, term)
+        out.append(s)
+    return tuple(out)
+
+
+def _pressure_order(
+    statements: Sequence[Assign | Store], operands: Sequence[list[Operand]], rank: Sequence[int]
+) -> list[int]:
+    """Statement indices in greedy register-pressure order (see :func:`statements`),
+    ties broken by ``rank``; a heap with lazily refreshed priorities, O(N log N)."""
+    n_assign = sum(1 for s in statements if isinstance(s, Assign))
+    reads = [sorted(t for t in o if isinstance(t, int)) for o in operands]
+    readers: dict[int, list[int]] = {}  # temp → statements reading it
+    for k, temps in enumerate(reads):
+        for t in temps:
+            readers.setdefault(t, []).append(k)
+    remaining = {t: len(r) for t, r in readers.items()}  # readers not yet placed
+    missing = [len(temps) for temps in reads]  # inputs not yet computed
+    placed = [False] * len(statements)
+
+    def priority(k: int) -> tuple[int, int, int]:
+        creates = 1 if k < n_assign and remaining.get(k, 0) > 0 else 0  # temp k is assign k
+        frees = sum(1 for t in reads[k] if remaining[t] == 1)
+        return creates - frees, rank[k], k
+
+    heap = [priority(k) for k in range(len(statements)) if missing[k] == 0]
+    heapq.heapify(heap)
+    out: list[int] = []
+    while heap:
+        entry = heapq.heappop(heap)
+        k = entry[-1]
+        if placed[k] or entry != priority(k):  # stale: a better entry was pushed
+            continue
+        placed[k] = True
+        out.append(k)
+        for t in reads[k]:
+            remaining[t] -= 1
+            if remaining[t] == 1:  # its last reader now frees it: a better priority
+                last = next(r for r in readers[t] if not placed[r])
+                if missing[last] == 0:
+                    heapq.heappush(heap, priority(last))
+        if k < n_assign:
+            for user in readers.get(k, ()):
+                missing[user] -= 1
+                if missing[user] == 0:
+                    heapq.heappush(heap, priority(user))
+    assert len(out) == len(statements), "the statements do not form a DAG"
+    return out

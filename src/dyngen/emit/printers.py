@@ -180,7 +180,7 @@ class Kernel:
 class UfuncPrinter:
     """Prints a :class:`~dyngen.optimise.Program` as a :class:`Kernel` of in-place ufunc calls.
 
-    It reads :attr:`Program.statements` (one operation, or one a·b ± c, per statement, in
+    It reads :func:`.c.statements` (one operation, or one a·b ± c, per statement, in
     the order that keeps few temporaries live): an a·b ± c becomes a multiply into the
     destination and an add in place. The C-only rewrite p·1 ± q is printed as p ± q (both
     round the same). A temporary stored into exactly one output element (the first, if
@@ -188,7 +188,9 @@ class UfuncPrinter:
     """
 
     def kernel(self, program: Program) -> Kernel:
-        statements = program.statements
+        from .c import statements as c_statements  # the C backend's order
+
+        statements = c_statements(program)
         # output rows: a program with several output arrays stacks them in store order
         offsets: dict[str, int] = {}
         for store in program.stores:
@@ -306,7 +308,7 @@ class UfuncPrinter:
 
 
 def _unwrap(t: Term) -> Term:
-    """p for the C target's p·1 (see optimise._keep_sum_and_difference_products)."""
+    """p for the C target's p·1 (see emit.c._keep_sum_and_difference_products)."""
     while isinstance(t, Op) and t.op == MUL and t.args[1] == Literal(1.0):
         t = t.args[0]
     return t
