@@ -14,8 +14,9 @@ import sympy as sp  # in the test extras: a missing sympy must fail, not skip
 import yaml
 from conftest import ROOT
 
-from dyngen.closed_form import closed_form, render_latex, render_markdown
+from dyngen.closed_form import closed_form
 from dyngen.derive import derive
+from dyngen.emit.equations import render_latex, render_markdown
 from dyngen.expr import evaluate
 from dyngen.load import load_robot, parse_robot
 
@@ -308,7 +309,8 @@ def test_missing_sympy_is_reported_with_the_install_hint(monkeypatch):
 
 RENDER = """\
 import sys
-from dyngen.closed_form import closed_form, render_latex, render_markdown
+from dyngen.closed_form import closed_form
+from dyngen.emit.equations import render_latex, render_markdown
 from dyngen.load import load_robot
 robot = load_robot(sys.argv[1]).robot
 closed = closed_form(robot)
@@ -348,7 +350,7 @@ def test_planar_2r_as_joint_frames_equals_the_textbook_too():
     the frames table."""
     from dataclasses import replace
 
-    from dyngen.closed_form import render_markdown
+    from dyngen.emit.equations import render_markdown
     from dyngen.model import Convention, JointFrame
 
     robot = load_robot(ROBOTS / "planar2r.yaml").robot

@@ -5,6 +5,7 @@ from __future__ import annotations
 import difflib
 from dataclasses import dataclass
 
+from .closed_form import ClosedForm, closed_form
 from .derive import Dynamics, Method, derive
 from .derive.base import BaseParameters, base_parameters
 from .derive.regressor import parameter_names, standard_parameters
@@ -155,6 +156,11 @@ def code_unit(robot: Robot, config: GenerateConfig, stages: Stages = NO_STAGES) 
             f"{robot.coordinate_links[singular] + 1} on)"
         }
     )
+    equations = None
+    if {Target.LATEX, Target.MARKDOWN} & set(config.targets):
+        lagrangian = next((d for d in derivations if d.method is Method.LAGRANGE), None)
+        with stages.stage("closed form (simplify)"):
+            equations = closed_form_equations(robot, lagrangian)
     specs = function_specs(robot, config.frames, config.derivatives, config.functions)
     with stages.stage("optimise (schedule programs)"):
         progress = (
@@ -186,7 +192,21 @@ def code_unit(robot: Robot, config: GenerateConfig, stages: Stages = NO_STAGES) 
         not_requested=()
         if config.functions is None
         else tuple(s.name for s in specs if s.name not in config.functions),
+        equations=equations,
     )
+
+
+def closed_form_equations(robot: Robot, lagrangian: Dynamics | None = None) -> ClosedForm:
+    """The closed form the latex and markdown targets print, simplified from ``lagrangian``
+    (the pipeline's own Lagrangian derivation; derived here when the route was recursive).
+    More than 3 joints, or no sympy, is an input error located at the robot file."""
+    try:
+        return closed_form(robot, lagrangian)
+    except ImportError as exc:  # sympy is an optional extra
+        raise InputError([Diagnostic(robot.source, 1, 1, "", str(exc))]) from exc
+    except ValueError as exc:
+        line, column = robot.links[-1].location
+        raise InputError([Diagnostic(robot.source, line, column, "links", str(exc))]) from exc
 
 
 def generate(

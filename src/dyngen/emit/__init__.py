@@ -16,7 +16,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from enum import Enum
 from importlib import resources
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import jinja2
 
@@ -27,6 +27,9 @@ from ..errors import Diagnostic
 from ..functions import INPUTS, GeneratedFunction
 from ..model import Parameter, Robot
 from .printers import Printer
+
+if TYPE_CHECKING:
+    from ..closed_form import ClosedForm
 
 
 class Target(str, Enum):
@@ -54,6 +57,7 @@ class CodeUnit:
     trig: str = "inline"  # C only: "inline" (libm for huge angles), "libm" or "nolibm"
     omitted: tuple[tuple[str, str], ...] = ()  # (function, why it is left out), for every target
     not_requested: tuple[str, ...] = ()  # functions left out by --functions
+    equations: ClosedForm | None = None  # the simplified closed form, for latex and markdown
 
 
 def joint_macros(robot: Robot) -> list[tuple[str, str]]:
