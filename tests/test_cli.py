@@ -175,3 +175,29 @@ def test_check_skips_forward_dynamics_of_a_singular_robot(tmp_path, monkeypatch)
         and "PASS" in result.output
         and not any(line.startswith("forward_dynamics") for line in result.output.splitlines())
     )
+
+
+def test_flags_become_a_config_of_enums(tmp_path, monkeypatch):
+    """The CLI maps the string flags to GenerateConfig's enums (a str-valued Enum compares
+    equal to its string, so the test checks the types); --method auto is None."""
+    from dyngen import pipeline
+    from dyngen.derive import Method
+    from dyngen.emit.c import Precision, Trigonometry
+
+    seen = []
+
+    def generate(robot, config, stages):
+        seen.append(config)
+        return {}, []  # no files, no warnings
+
+    monkeypatch.setattr(pipeline, "generate", generate)
+    flags = ["--method", "lagrange", "--precision", "float", "--trig", "nolibm"]
+    for args in (flags, []):
+        result = invoke("generate", PLANAR, "-o", tmp_path, *args)
+        assert result.exit_code == 0, result.output
+    chosen, default = seen
+    assert type(chosen.method) is Method and chosen.method is Method.LAGRANGE
+    assert type(chosen.precision) is Precision and chosen.precision is Precision.FLOAT
+    assert type(chosen.trig) is Trigonometry and chosen.trig is Trigonometry.NOLIBM
+    assert default.method is None
+    assert default.precision is Precision.DOUBLE and default.trig is Trigonometry.INLINE

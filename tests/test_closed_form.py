@@ -373,3 +373,43 @@ def test_planar_2r_as_joint_frames_equals_the_textbook_too():
     text = render_markdown(twin, closed)
     assert "URDF joint frames" in text and "| $i$ | parent | joint |" in text
     assert "Denavit" not in text
+
+
+def test_the_pipeline_simplifies_its_own_lagrangian_derivation(monkeypatch):
+    """--method auto derives the Lagrangian model once, for the code and the closed form
+    alike (emit derives nothing); --method recursive derives it once, for the closed form."""
+    import dyngen.derive
+    from dyngen import pipeline
+    from dyngen.derive import Method
+    from dyngen.emit import Target
+
+    routes = []
+    original = dyngen.derive.derive
+
+    def counting(robot, method=Method.RECURSIVE):
+        routes.append(Method(method))
+        return original(robot, method)
+
+    monkeypatch.setattr(dyngen.derive, "derive", counting)
+    monkeypatch.setattr(pipeline, "derive", counting)
+    robot = load_robot(ROBOTS / "planar2r.yaml").robot
+    targets = (Target.LATEX, Target.MARKDOWN)
+    files, _ = pipeline.generate(robot, pipeline.GenerateConfig(targets=targets))
+    assert routes.count(Method.LAGRANGE) == 1
+    assert files["planar2r_dynamics.tex"] == render_latex(robot, closed_form(robot))
+    routes.clear()
+    config = pipeline.GenerateConfig(targets=targets, method=Method.RECURSIVE)
+    again, _ = pipeline.generate(robot, config)
+    assert routes == [Method.RECURSIVE, Method.LAGRANGE] and again == files
+
+
+def test_the_equation_targets_need_the_closed_form_in_the_unit():
+    from dyngen import pipeline
+    from dyngen.emit import Target, render
+
+    robot = load_robot(ROBOTS / "planar2r.yaml").robot
+    unit = pipeline.code_unit(robot, pipeline.GenerateConfig(targets=(Target.C,)))
+    with pytest.raises(ValueError, match="carries no closed form"):
+        render(Target.LATEX, unit)
+    with pytest.raises(ValueError, match="from the Lagrangian model, not a recursive one"):
+        closed_form(robot, derive(robot, "recursive"))

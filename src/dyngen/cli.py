@@ -16,10 +16,13 @@ from pathlib import Path
 import click
 
 from . import __version__, pipeline
+from .derive import Method
 from .emit import CODE_TARGETS, Target
+from .emit.c import Precision, Trigonometry
 from .errors import Diagnostic, InputError
-from .pipeline import AUTO, GenerateConfig
+from .pipeline import GenerateConfig
 
+AUTO = "auto"  # --method auto: GenerateConfig.method None
 EXIT_INVALID = 1
 EXIT_INTERNAL = 3
 EXIT_STALE = 1  # generate --check: outputs would change
@@ -155,22 +158,22 @@ def main() -> None:
 )
 @click.option(
     "--method",
-    type=click.Choice([AUTO, "recursive", "lagrange"]),
+    type=click.Choice([AUTO, *(m.value for m in Method)]),
     default=AUTO,
     show_default=True,
     help="Derivation route to write the code from; auto picks, per function, the one with fewer operations.",
 )
 @click.option(
     "--precision",
-    type=click.Choice(["double", "float"]),
-    default="double",
+    type=click.Choice([p.value for p in Precision]),
+    default=Precision.DOUBLE.value,
     show_default=True,
     help="Floating-point type of the C code (float: sinf/cosf, f-suffixed literals, no promotion to double).",
 )
 @click.option(
     "--trig",
-    type=click.Choice(["inline", "libm", "nolibm"]),
-    default="inline",
+    type=click.Choice([t.value for t in Trigonometry]),
+    default=Trigonometry.INLINE.value,
     show_default=True,
     help="C trigonometry: inline (one vectorisable sincos of all angles, a few ulp of libm; libm for "
     "|q| > 1e4 rad in float, 1e5 in double, NaN, inf), libm calls, or nolibm (inline, and an integer "
@@ -265,9 +268,9 @@ def generate(
         config = GenerateConfig(
             targets=tuple(Target(t) for t in targets) or CODE_TARGETS,
             prefix=prefix,
-            method=method,
-            precision=precision,
-            trig=trig,
+            method=None if method == AUTO else Method(method),
+            precision=Precision(precision),
+            trig=Trigonometry(trig),
             frames=None
             if frames is None
             else tuple(f.strip() for f in frames.split(",") if f.strip()),

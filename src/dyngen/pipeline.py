@@ -10,6 +10,7 @@ from .derive import Dynamics, Method, derive
 from .derive.base import BaseParameters, base_parameters
 from .derive.regressor import parameter_names, standard_parameters
 from .emit import CodeUnit, Target, render
+from .emit.c import Precision, Trigonometry
 from .errors import Diagnostic, InputError
 from .expr import ancestors, evaluate, evaluate_batch
 from .functions import (
@@ -23,18 +24,19 @@ from .functions import (
 from .model import Robot
 from .progress import NO_STAGES, Stages
 
-AUTO = "auto"
-
 
 @dataclass(frozen=True)
 class GenerateConfig:
-    """What to generate: targets, symbol/file prefix (default: the robot's name), route."""
+    """What to generate: targets, symbol/file prefix (default: the robot's name), route.
+
+    Plain data of enums, as the command line's flags give it (``cli`` maps them).
+    """
 
     targets: tuple[Target, ...] = (Target.C, Target.NUMPY)
     prefix: str | None = None
-    method: str = AUTO  # "auto": per function, the route giving the fewest operations
-    precision: str = "double"  # of the C target: "double" or "float"
-    trig: str = "inline"  # of the C target: "inline" sincos helper, "libm" calls, or "nolibm"
+    method: Method | None = None  # None (--method auto): per function, the fewest operations
+    precision: Precision = Precision.DOUBLE  # of the C target
+    trig: Trigonometry = Trigonometry.INLINE  # of the C target
     frames: tuple[str, ...] | None = None  # frames with pose/Jacobian functions (None: the tip)
     derivatives: bool = False  # also ∂τ/∂(q, q̇), ∂q̈/∂(q, q̇) and B⁻¹ (large: opt-in)
     functions: tuple[str, ...] | None = None  # --functions: only these (None: all)
@@ -107,8 +109,10 @@ def function_specs(
 AUTO_LAGRANGE_DOF = 8
 
 
-def methods_for(method: str, dof: int = 0) -> list[Method]:
-    if method != AUTO:
+def methods_for(method: Method | None, dof: int = 0) -> list[Method]:
+    """The routes to derive by: the one chosen, or for ``None`` (auto) both up to
+    :data:`AUTO_LAGRANGE_DOF` coordinates and the recursive one beyond."""
+    if method is not None:
         return [Method(method)]
     return list(Method) if dof <= AUTO_LAGRANGE_DOF else [Method.RECURSIVE]
 

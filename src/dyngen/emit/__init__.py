@@ -26,6 +26,7 @@ from ..derive.regressor import parameter_names
 from ..errors import Diagnostic
 from ..functions import INPUTS, GeneratedFunction
 from ..model import Parameter, Robot
+from .c import Precision, Trigonometry
 from .printers import Printer
 
 if TYPE_CHECKING:
@@ -50,11 +51,11 @@ class CodeUnit:
     prefix: str
     functions: tuple[GeneratedFunction, ...]
     method: str
-    precision: str = "double"  # C only: "double" or "float"
+    precision: Precision = Precision.DOUBLE  # C only
     standard: tuple[float, ...] = ()  # the robot file's standard parameters π
     base: BaseParameters | None = None  # its base parameters, when they exist
     warnings: tuple[Diagnostic, ...] = ()  # what only the derived model reveals
-    trig: str = "inline"  # C only: "inline" (libm for huge angles), "libm" or "nolibm"
+    trig: Trigonometry = Trigonometry.INLINE  # C only
     omitted: tuple[tuple[str, str], ...] = ()  # (function, why it is left out), for every target
     not_requested: tuple[str, ...] = ()  # functions left out by --functions
     equations: ClosedForm | None = None  # the simplified closed form, for latex and markdown

@@ -10,6 +10,7 @@ from __future__ import annotations
 import heapq
 import re
 from collections.abc import Sequence
+from enum import Enum
 from typing import TYPE_CHECKING, Any, cast
 
 from ..expr import ADD, MUL, SUB
@@ -28,6 +29,23 @@ from .printers import CPrinter
 
 if TYPE_CHECKING:
     from . import CodeUnit
+
+
+class Precision(str, Enum):
+    """``--precision``: the C code's floating-point type (float: f-suffixed literals and
+    float calls, so nothing is silently promoted to double)."""
+
+    DOUBLE = "double"
+    FLOAT = "float"
+
+
+class Trigonometry(str, Enum):
+    """``--trig``: how the C code computes sines and cosines."""
+
+    INLINE = "inline"  # one sincos of all angles; libm only for huge angles, NaN, infinities
+    LIBM = "libm"  # sin and cos calls
+    NOLIBM = "nolibm"  # inline, and an integer reduction instead of libm for huge angles
+
 
 #: (template, file name) of the C target, in the order the files are listed
 TEMPLATES = (
@@ -83,12 +101,13 @@ def context(unit: CodeUnit) -> dict[str, Any]:
     """The C templates' variables: the shared ones and the C-only ones."""
     from . import shared_context
 
-    printer = CPrinter(unit.precision, f"{unit.prefix.upper()}_FMA")
+    real = Precision(unit.precision).value  # the templates read plain strings
+    printer = CPrinter(real, f"{unit.prefix.upper()}_FMA")
     return {
         **shared_context(unit, printer),
-        "real": unit.precision,
-        "c_signature": lambda f: c_signature(unit.prefix, unit.precision, f),
-        "trig": unit.trig,
+        "real": real,
+        "c_signature": lambda f: c_signature(unit.prefix, real, f),
+        "trig": Trigonometry(unit.trig).value,
         "linking_note": lambda calls: linking_note(unit, calls),
         "two_over_pi": _two_over_pi_words(39 if unit.precision == "double" else 9),
         "angle_array": _angle_array,
