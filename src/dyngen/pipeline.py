@@ -167,9 +167,8 @@ def code_unit(robot: Robot, config: GenerateConfig, stages: Stages = NO_STAGES) 
             equations = closed_form_equations(robot, lagrangian)
     specs = function_specs(robot, config.frames, config.derivatives, config.functions)
     with stages.stage("optimise (schedule programs)"):
-        progress = (
-            None if stages.report is None else (lambda name: stages.report(f"optimise: {name}"))
-        )
+        report = stages.report
+        progress = None if report is None else (lambda name: report(f"optimise: {name}"))
         functions = tuple(
             generate_functions(
                 derivations,

@@ -65,9 +65,9 @@ class Printer:
         if t.op == NEG:
             return "-" + self._operand(t.args[0], _PRECEDENCE[MUL]), _PRECEDENCE[NEG]
         if t.op in (ADD, SUB):
-            text = self._fused(t)
-            if text is not None:
-                return text, _ATOM
+            fused = self._fused(t)
+            if fused is not None:
+                return fused, _ATOM
         left_min = _PRECEDENCE[t.op]
         right_min = left_min + 1  # keep a - (b - c), a*(b*c) as the graph computes them
         text = (
@@ -205,8 +205,9 @@ class UfuncPrinter:
         for position, s in enumerate(statements):
             for t in _temps(s.term, []):
                 last_use[t] = position
-            if isinstance(s, Store) and isinstance(_unwrap(s.term), Temp):
-                homes.setdefault(_unwrap(s.term).index, row_of(s))
+            stored = _unwrap(s.term)
+            if isinstance(s, Store) and isinstance(stored, Temp):
+                homes.setdefault(stored.index, row_of(s))
         lines: list[str] = []
         constants: list[tuple[int, float]] = []
         names: dict[int, str] = {}
@@ -264,11 +265,12 @@ class UfuncPrinter:
         assert not any(_temps(a, []) for a in angles), "an angle reads a temporary"
         if angles:
             first = angles[0]
-            direct = all(
+            direct = isinstance(first, Input) and all(
                 isinstance(a, Input) and a.array == first.array and a.index == first.index + k
                 for k, a in enumerate(angles)
             )
             if direct:
+                assert isinstance(first, Input)
                 end = first.index + len(angles)
                 lines.append(f"sincos({first.array}[{first.index}:{end}], sn, cs)")
             else:
@@ -285,6 +287,7 @@ class UfuncPrinter:
             dying = [t for t in dict.fromkeys(_temps(s.term, [])) if last_use[t] == position]
             term = _unwrap(s.term)
             if isinstance(s, Assign):
+                assert isinstance(term, Op), "an assignment computes an operation"
                 if s.temp in homes:
                     row = f"y{homes[s.temp]}"
                     lines.append(f"{row} = o[{homes[s.temp]}]")
