@@ -13,6 +13,7 @@ no dates, no host names, stable order.
 
 from __future__ import annotations
 
+import importlib
 from dataclasses import dataclass
 from enum import Enum
 from importlib import resources
@@ -119,16 +120,21 @@ def shared_context(unit: CodeUnit, printer: Printer) -> dict[str, Any]:
     }
 
 
+#: the backend module of each target: it has ``render(target, unit) -> {file name: text}``
+BACKENDS = {
+    Target.C: "c",
+    Target.NUMPY: "numpy",
+    Target.LATEX: "equations",
+    Target.MARKDOWN: "equations",
+}
+
+
 def render(target: Target, unit: CodeUnit) -> dict[str, str]:
     """File name → content for one target, by that target's backend."""
-    from . import c, equations, numpy
-
     target = Target(target)
-    if target is Target.C:
-        return c.render(unit)
-    if target is Target.NUMPY:
-        return numpy.render(unit)
-    return equations.render(target, unit)
+    backend = importlib.import_module(f"{__name__}.{BACKENDS[target]}")
+    files: dict[str, str] = backend.render(target, unit)
+    return files
 
 
 _CONVENTIONS = {

@@ -28,7 +28,7 @@ from ..optimise import Assign, Input, Literal, Op, Program, Store, Temp, Term, T
 from .printers import CPrinter
 
 if TYPE_CHECKING:
-    from . import CodeUnit
+    from . import CodeUnit, Target
 
 
 class Precision(str, Enum):
@@ -116,7 +116,7 @@ def context(unit: CodeUnit) -> dict[str, Any]:
     }
 
 
-def render(unit: CodeUnit) -> dict[str, str]:
+def render(target: Target, unit: CodeUnit) -> dict[str, str]:
     """File name → content of the header and the source."""
     from . import environment
 

@@ -12,7 +12,7 @@ from ..functions import BASE_REGRESSOR, JACOBIAN, MATRIX, POSE, REGRESSOR, SCALA
 from .printers import NumpyPrinter, UfuncPrinter
 
 if TYPE_CHECKING:
-    from . import CodeUnit
+    from . import CodeUnit, Target
 
 #: (template, file name) of the NumPy target
 TEMPLATES = (("numpy/dynamics.py.j2", "{prefix}_dynamics.py"),)
@@ -48,7 +48,7 @@ def context(unit: CodeUnit) -> dict[str, Any]:
     }
 
 
-def render(unit: CodeUnit) -> dict[str, str]:
+def render(target: Target, unit: CodeUnit) -> dict[str, str]:
     """File name → content of the module."""
     from . import environment
 
