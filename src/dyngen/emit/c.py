@@ -2,7 +2,10 @@
 
 ``--precision`` (double or float) and ``--trig`` (inline, libm, nolibm) only concern this
 target; so do the C prototypes, the header's linking note (which libm functions the source
-calls) and the table of 2/π bits of the libm-free sincos.
+calls), the table of 2/π bits of the libm-free sincos, and the order the statements are
+written in (:func:`statements`: one operation per statement, scheduled for register
+pressure, with the GNU C fused multiply-add work-around), which the NumPy target's batch
+kernels reuse.
 """
 
 from __future__ import annotations
