@@ -5,16 +5,17 @@ from __future__ import annotations
 import difflib
 from dataclasses import dataclass
 
+from .closed_form import ClosedForm, closed_form
 from .derive import Dynamics, Method, derive
 from .derive.base import BaseParameters, base_parameters
 from .derive.regressor import parameter_names, standard_parameters
 from .emit import CodeUnit, Target, render
+from .emit.c import Precision, Trigonometry
 from .errors import Diagnostic, InputError
 from .expr import ancestors, evaluate, evaluate_batch
 from .functions import (
     DERIVATIVE_FUNCTIONS,
     FUNCTIONS,
-    SCALAR,
     Function,
     check_selection,
     frame_functions,
@@ -23,18 +24,19 @@ from .functions import (
 from .model import Robot
 from .progress import NO_STAGES, Stages
 
-AUTO = "auto"
-
 
 @dataclass(frozen=True)
 class GenerateConfig:
-    """What to generate: targets, symbol/file prefix (default: the robot's name), route."""
+    """What to generate: targets, symbol/file prefix (default: the robot's name), route.
+
+    Plain data of enums, as the command line's flags give it (``cli`` maps them).
+    """
 
     targets: tuple[Target, ...] = (Target.C, Target.NUMPY)
     prefix: str | None = None
-    method: str = AUTO  # "auto": per function, the route giving the fewest operations
-    precision: str = "double"  # of the C target: "double" or "float"
-    trig: str = "inline"  # of the C target: "inline" sincos helper, "libm" calls, or "nolibm"
+    method: Method | None = None  # None (--method auto): per function, the fewest operations
+    precision: Precision = Precision.DOUBLE  # of the C target
+    trig: Trigonometry = Trigonometry.INLINE  # of the C target
     frames: tuple[str, ...] | None = None  # frames with pose/Jacobian functions (None: the tip)
     derivatives: bool = False  # also ∂τ/∂(q, q̇), ∂q̈/∂(q, q̇) and B⁻¹ (large: opt-in)
     functions: tuple[str, ...] | None = None  # --functions: only these (None: all)
@@ -107,8 +109,10 @@ def function_specs(
 AUTO_LAGRANGE_DOF = 8
 
 
-def methods_for(method: str, dof: int = 0) -> list[Method]:
-    if method != AUTO:
+def methods_for(method: Method | None, dof: int = 0) -> list[Method]:
+    """The routes to derive by: the one chosen, or for ``None`` (auto) both up to
+    :data:`AUTO_LAGRANGE_DOF` coordinates and the recursive one beyond."""
+    if method is not None:
         return [Method(method)]
     return list(Method) if dof <= AUTO_LAGRANGE_DOF else [Method.RECURSIVE]
 
@@ -156,11 +160,15 @@ def code_unit(robot: Robot, config: GenerateConfig, stages: Stages = NO_STAGES) 
             f"{robot.coordinate_links[singular] + 1} on)"
         }
     )
+    equations = None
+    if {Target.LATEX, Target.MARKDOWN} & set(config.targets):
+        lagrangian = next((d for d in derivations if d.method is Method.LAGRANGE), None)
+        with stages.stage("closed form (simplify)"):
+            equations = closed_form_equations(robot, lagrangian)
     specs = function_specs(robot, config.frames, config.derivatives, config.functions)
     with stages.stage("optimise (schedule programs)"):
-        progress = (
-            None if stages.report is None else (lambda name: stages.report(f"optimise: {name}"))
-        )
+        report = stages.report
+        progress = None if report is None else (lambda name: report(f"optimise: {name}"))
         functions = tuple(
             generate_functions(
                 derivations,
@@ -172,11 +180,6 @@ def code_unit(robot: Robot, config: GenerateConfig, stages: Stages = NO_STAGES) 
                 only=config.functions,
             )
         )
-    if Target.C in config.targets:
-        with stages.stage("optimise (C statement order)"):
-            for f in functions:
-                if f.spec.kind != SCALAR:  # the C template prints a scalar's trees
-                    _ = f.program.statements  # cached on the program: computed once, here
     routes = sorted({f.method.value for f in functions})
     return CodeUnit(
         robot,
@@ -192,7 +195,21 @@ def code_unit(robot: Robot, config: GenerateConfig, stages: Stages = NO_STAGES) 
         not_requested=()
         if config.functions is None
         else tuple(s.name for s in specs if s.name not in config.functions),
+        equations=equations,
     )
+
+
+def closed_form_equations(robot: Robot, lagrangian: Dynamics | None = None) -> ClosedForm:
+    """The closed form the latex and markdown targets print, simplified from ``lagrangian``
+    (the pipeline's own Lagrangian derivation; derived here when the route was recursive).
+    More than 3 joints, or no sympy, is an input error located at the robot file."""
+    try:
+        return closed_form(robot, lagrangian)
+    except ImportError as exc:  # sympy is an optional extra
+        raise InputError([Diagnostic(robot.source, 1, 1, "", str(exc))]) from exc
+    except ValueError as exc:
+        line, column = robot.links[-1].location
+        raise InputError([Diagnostic(robot.source, line, column, "links", str(exc))]) from exc
 
 
 def generate(

@@ -65,9 +65,9 @@ class Printer:
         if t.op == NEG:
             return "-" + self._operand(t.args[0], _PRECEDENCE[MUL]), _PRECEDENCE[NEG]
         if t.op in (ADD, SUB):
-            text = self._fused(t)
-            if text is not None:
-                return text, _ATOM
+            fused = self._fused(t)
+            if fused is not None:
+                return fused, _ATOM
         left_min = _PRECEDENCE[t.op]
         right_min = left_min + 1  # keep a - (b - c), a*(b*c) as the graph computes them
         text = (
@@ -180,7 +180,7 @@ class Kernel:
 class UfuncPrinter:
     """Prints a :class:`~dyngen.optimise.Program` as a :class:`Kernel` of in-place ufunc calls.
 
-    It reads :attr:`Program.statements` (one operation, or one a·b ± c, per statement, in
+    It reads :func:`.c.statements` (one operation, or one a·b ± c, per statement, in
     the order that keeps few temporaries live): an a·b ± c becomes a multiply into the
     destination and an add in place. The C-only rewrite p·1 ± q is printed as p ± q (both
     round the same). A temporary stored into exactly one output element (the first, if
@@ -188,7 +188,9 @@ class UfuncPrinter:
     """
 
     def kernel(self, program: Program) -> Kernel:
-        statements = program.statements
+        from .c import statements as c_statements  # the C backend's order
+
+        statements = c_statements(program)
         # output rows: a program with several output arrays stacks them in store order
         offsets: dict[str, int] = {}
         for store in program.stores:
@@ -203,8 +205,9 @@ class UfuncPrinter:
         for position, s in enumerate(statements):
             for t in _temps(s.term, []):
                 last_use[t] = position
-            if isinstance(s, Store) and isinstance(_unwrap(s.term), Temp):
-                homes.setdefault(_unwrap(s.term).index, row_of(s))
+            stored = _unwrap(s.term)
+            if isinstance(s, Store) and isinstance(stored, Temp):
+                homes.setdefault(stored.index, row_of(s))
         lines: list[str] = []
         constants: list[tuple[int, float]] = []
         names: dict[int, str] = {}
@@ -262,11 +265,12 @@ class UfuncPrinter:
         assert not any(_temps(a, []) for a in angles), "an angle reads a temporary"
         if angles:
             first = angles[0]
-            direct = all(
+            direct = isinstance(first, Input) and all(
                 isinstance(a, Input) and a.array == first.array and a.index == first.index + k
                 for k, a in enumerate(angles)
             )
             if direct:
+                assert isinstance(first, Input)
                 end = first.index + len(angles)
                 lines.append(f"sincos({first.array}[{first.index}:{end}], sn, cs)")
             else:
@@ -283,6 +287,7 @@ class UfuncPrinter:
             dying = [t for t in dict.fromkeys(_temps(s.term, [])) if last_use[t] == position]
             term = _unwrap(s.term)
             if isinstance(s, Assign):
+                assert isinstance(term, Op), "an assignment computes an operation"
                 if s.temp in homes:
                     row = f"y{homes[s.temp]}"
                     lines.append(f"{row} = o[{homes[s.temp]}]")
@@ -306,7 +311,7 @@ class UfuncPrinter:
 
 
 def _unwrap(t: Term) -> Term:
-    """p for the C target's p·1 (see optimise._keep_sum_and_difference_products)."""
+    """p for the C target's p·1 (see emit.c._keep_sum_and_difference_products)."""
     while isinstance(t, Op) and t.op == MUL and t.args[1] == Literal(1.0):
         t = t.args[0]
     return t
