@@ -136,6 +136,10 @@ def _clean(x: float) -> float:
     return x + 0.0  # −0.0 → 0.0, so that equal models print equal code
 
 
+def _cleaned(v: Vec) -> Vec:
+    return _clean(float(v[0])), _clean(float(v[1])), _clean(float(v[2]))
+
+
 def matmul(a: Mat, b: Mat) -> Mat:
     return tuple(  # type: ignore[return-value]
         tuple(
@@ -228,6 +232,21 @@ class _Piece:
     com: Vector3
     inertia: Matrix3
     source: str  # the link it came from
+
+
+def _constant(x: Scalar) -> float:
+    """The number ``x`` is; callers have refused runtime parameters there (a located error)."""
+    if isinstance(x, Parameter):
+        raise AssertionError(f"runtime parameter '{x.name}' where only numbers were accepted")
+    return float(x)
+
+
+def _constant_vector(v: Vector3) -> Vec:
+    return _constant(v[0]), _constant(v[1]), _constant(v[2])
+
+
+def _constant_matrix(m: Matrix3) -> Mat:
+    return _constant_vector(m[0]), _constant_vector(m[1]), _constant_vector(m[2])
 
 
 def _is_zero(inertial: Inertial | None) -> bool:
@@ -509,15 +528,14 @@ def assemble(
             )
             return
         r, p = t
-        com = add(matvec(r, tuple(float(c) for c in inertial.com)), p)  # type: ignore[arg-type]
-        inertia_f = tuple(tuple(float(v) for v in row) for row in inertial.inertia)
-        rotated = matmul(matmul(r, inertia_f), transpose(r))  # type: ignore[arg-type]
-        pieces[target].append(_Piece(float(inertial.mass), com, rotated, lname))
+        com = add(matvec(r, _constant_vector(inertial.com)), p)
+        rotated = matmul(matmul(r, _constant_matrix(inertial.inertia)), transpose(r))
+        pieces[target].append(_Piece(_constant(inertial.mass), com, rotated, lname))
 
     for lname in order[1:]:
         joint = parent_joint[lname]
         parent_host = host[joint.parent]
-        origin: Transform = (rpy_matrix(joint.rpy), tuple(_clean(float(x)) for x in joint.xyz))  # type: ignore[assignment]
+        origin: Transform = (rpy_matrix(joint.rpy), _cleaned(joint.xyz))
         t_parent = placement[joint.parent]
         composed = compose(t_parent, origin)
         if joint.type in MOVABLE and joint.name not in held_value:
@@ -571,8 +589,8 @@ def assemble(
             add_piece(parent_host, lname, composed)
             if len(pieces[parent_host]) > before and parent_host >= 0:
                 target = new_links[parent_host]["name"]
-                mass = default_value(pieces[parent_host][-1].mass)
-                merged_notes.append(f"'{lname}' ({mass:g} kg) into '{target}'")
+                merged = default_value(pieces[parent_host][-1].mass)
+                merged_notes.append(f"'{lname}' ({merged:g} kg) into '{target}'")
             if frames_for_merged_links:
                 frame_list.append(
                     Frame(lname, parent_host, composed[1], canonical_rotation(composed[0])[0])
@@ -617,9 +635,7 @@ def assemble(
             )
             continue
         frame_names.add(fr.name)
-        t = compose(
-            placement[fr.parent], (rpy_matrix(fr.rpy), tuple(_clean(float(x)) for x in fr.xyz))
-        )  # type: ignore[arg-type]
+        t = compose(placement[fr.parent], (rpy_matrix(fr.rpy), _cleaned(fr.xyz)))
         explicit.append(Frame(fr.name, host[fr.parent], t[1], canonical_rotation(t[0])[0]))
     if len(diag.errors) > errors_before:
         return None
@@ -680,29 +696,30 @@ def _unit(axis: Vec) -> Vec:
 def _combine(pieces: list[_Piece]) -> tuple[Scalar, Vector3, Matrix3]:
     """Mass, centre of mass and inertia about it of rigidly joined bodies (module docstring)."""
     if not pieces:
-        return 0.0, (0.0, 0.0, 0.0), ((0.0, 0.0, 0.0),) * 3  # type: ignore[return-value]
+        return 0.0, ZERO3, ((0.0, 0.0, 0.0), (0.0, 0.0, 0.0), (0.0, 0.0, 0.0))
     if len(pieces) == 1:
         p = pieces[0]
         return p.mass, p.com, p.inertia
-    masses = [float(p.mass) for p in pieces]
+    # more than one piece: assemble() refused runtime parameters in any of them
+    masses = [_constant(p.mass) for p in pieces]
     total = sum(masses)
-    coms = [tuple(float(c) for c in p.com) for p in pieces]
+    coms = [_constant_vector(p.com) for p in pieces]
+    c: Vec = ZERO3
     if total > 0:
-        c = tuple(
+        x, y, z = (
             sum(m * ck[i] for m, ck in zip(masses, coms, strict=True)) / total for i in range(3)
         )
-    else:
-        c = (0.0, 0.0, 0.0)
+        c = (x, y, z)
     inertia = [[0.0] * 3 for _ in range(3)]
     for m, ck, p in zip(masses, coms, pieces, strict=True):
         d = [ck[i] - c[i] for i in range(3)]
         dd = sum(x * x for x in d)
         for i in range(3):
             for j in range(3):
-                inertia[i][j] += float(p.inertia[i][j]) + m * (
+                inertia[i][j] += _constant(p.inertia[i][j]) + m * (
                     (dd if i == j else 0.0) - d[i] * d[j]
                 )
     sym = tuple(
         tuple(_clean(0.5 * (inertia[i][j] + inertia[j][i])) for j in range(3)) for i in range(3)
     )
-    return total, tuple(_clean(x) for x in c), sym  # type: ignore[return-value]
+    return total, _cleaned(c), sym  # type: ignore[return-value]

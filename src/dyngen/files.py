@@ -46,12 +46,13 @@ def write_outputs(
                 continue
             path.parent.mkdir(parents=True, exist_ok=True)
             mode = path.stat().st_mode & 0o7777 if path.is_file() else 0o666 & ~_umask()
-            fd, tmp = _temporary(path)
-            temporaries.append(Path(tmp))
+            fd, name = _temporary(path)
+            tmp = Path(name)
+            temporaries.append(tmp)
             with os.fdopen(fd, "wb") as handle:
                 handle.write(data)
             os.chmod(tmp, mode)
-            pending.append((Path(tmp), path))
+            pending.append((tmp, path))
             _pause_for_tests()
         with _signals_deferred():
             for tmp, path in pending:

@@ -137,7 +137,7 @@ def axis_rotation(axis: tuple[float, float, float]) -> Mat3:
     }
     key = tuple(float(x) + 0.0 for x in axis)
     if key in exact:
-        return exact[key]  # type: ignore[index]
+        return exact[key]
     x, y, z = axis
     # rotation about k = (−y, x, 0)/|k| by θ with cos θ = z: R = 1 + S(v) + S(v)² / (1 + z)
     v = (-y, x, 0.0)
@@ -156,7 +156,7 @@ def frame_split(link: Link) -> tuple[Transform, Transform]:
     """(P_i, Q_i) of a joint frame: P_i = [R(rpy) | xyz] R_a, Q_i = R_aᵀ (module docstring)."""
     assert link.frame is not None
     r_a = axis_rotation(link.frame.axis)
-    origin: Transform = (link.frame.rotation, link.frame.translation)  # type: ignore[assignment]
+    origin: Transform = (link.frame.rotation, link.frame.translation)
     if r_a is IDENTITY:
         return origin, IDENTITY_TRANSFORM
     return compose(origin, (r_a, ZERO3)), (transpose(r_a), ZERO3)

@@ -24,6 +24,7 @@ from fractions import Fraction
 from pathlib import Path
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from .expr import ExprGraph, evaluate
 from .kinematics import Symbols, joint_chain, joint_frames, link_frames
@@ -60,8 +61,8 @@ _AXIS_COLOURS = ("tab:red", "tab:green", "tab:blue")
 _LABEL_BOX = {"boxstyle": "round,pad=0.1", "facecolor": "white", "alpha": 0.7, "linewidth": 0}
 
 
-def _frozen(a: np.ndarray) -> np.ndarray:
-    a = np.array(a, dtype=float)
+def _frozen(values: ArrayLike) -> np.ndarray:
+    a = np.array(values, dtype=float)
     a.setflags(write=False)
     return a
 

@@ -39,7 +39,7 @@ def derive(robot: Robot, sym: Symbols) -> Dynamics:
     nl = len(bodies)
     frames = joint_frames(graph, bodies, state.link_q)
     gravity_vector = sym.vector(robot.gravity)
-    axes = [tuple(r[k][2] for k in range(3)) for r, _ in frames]  # z_j in the base frame
+    axes: list[Vec3] = [(r[0][2], r[1][2], r[2][2]) for r, _ in frames]  # z_j in the base frame
     origins = [p for _, p in frames]
     moves = [_path(bodies, i) for i in range(nl)]  # the joints that move link i
 

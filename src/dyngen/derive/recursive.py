@@ -287,9 +287,9 @@ def _inertia_rate(inertia: SpatialInertia, omega: Vec3, u: Vec3) -> SpatialInert
     """
     m, h, i_o = inertia.mass, inertia.first_moment, inertia.inertia
     h_rate = vadd(scale(m, u), cross(omega, h))
-    w_i = [cross(omega, tuple(i_o[r][c] for r in range(3))) for c in range(3)]  # columns of ω× I
+    w_i = [cross(omega, (i_o[0][c], i_o[1][c], i_o[2][c])) for c in range(3)]  # columns of ω× I
     hu = dot(h, u)
-    rows = [[0.0] * 3 for _ in range(3)]
+    rows: list[list[Operand]] = [[0.0] * 3 for _ in range(3)]
     for r in range(3):
         for c in range(r, 3):
             shift = 2.0 * (hu - u[r] * h[r]) if r == c else -(u[r] * h[c] + u[c] * h[r])
