@@ -1,13 +1,16 @@
-"""Prototype for issue 14 §4 (readable base parameters), not wired in: derive/ is the lead's.
+"""Prototype for issue 14 §4 (readable base parameters), since wired in as
+dyngen.derive.base.scan_order, which this now calls: the combinations it prints are those
+dyngen generates.
 
-dyngen.derive.base keeps, scanning the standard parameters in order (link 1 first), each
-column of the observation matrix that is independent of those kept before it. Scanning
-instead the parameters Khalil's regrouping keeps (XX, XY, XZ, YZ, ZZ, MX, MY of every
-link, then the joint parameters) before those it eliminates (YY, MZ, M) gives his
-combinations (XXR = XX − YY + …, MXR = MX + a·M …): on the PUMA 560 the largest
-|coefficient| is 1.0 instead of 2426.65 (today b2 = m2 − 5.36·I_zz2 + 2426.65·I_yy3 + …).
-Standard DH puts joint i's axis on z_{i-1}, so for the first links the grouping differs
-from Khalil's modified-DH tables (I_yy1 joins b9 and b13 here).
+dyngen.derive.base keeps each column of the observation matrix that is independent of
+those kept before it. Scanning the standard parameters in order (link 1 first), as it did
+before issue 14, gives large coefficients; scanning instead the parameters Khalil's
+regrouping keeps (XX, XY, XZ, YZ, ZZ, MX, MY of every link, then the joint parameters)
+before those it eliminates (YY, MZ, M) gives his combinations (XXR = XX − YY + …,
+MXR = MX + a·M …): on the PUMA 560 the largest |coefficient| is 1.0 instead of 2426.65
+(scanning in order: b2 = m2 − 5.36·I_zz2 + 2426.65·I_yy3 + …). Standard DH puts joint i's
+axis on z_{i-1}, so for the first links the grouping differs from Khalil's modified-DH
+tables (I_yy1 joins b9 and b13 here).
 
 Run: python bench/base_parameter_order.py [robots/puma560.yaml]
 """
@@ -19,22 +22,17 @@ import sys
 import numpy as np
 
 from dyngen.derive import base
+from dyngen.derive.regressor import ParameterLayout
 from dyngen.load import load_robot
 from dyngen.pipeline import identification_problem
-
-KEPT = (4, 5, 6, 8, 9, 1, 2)  # I_xx, I_xy, I_xz, I_yz, I_zz, mc_x, mc_y (index in a link's 10)
-ELIMINATED = (7, 3, 0)  # I_yy, mc_z, m
 
 
 def main() -> None:
     robot = load_robot(sys.argv[1] if len(sys.argv) > 1 else "robots/puma560.yaml").robot
     model = identification_problem(robot)
     w = base.observation_matrix(robot, model.dynamics.regressor)
-    links, dof = len(robot.links), robot.dof
     names = model.standard_names
-    order = [10 * i + k for i in range(links) for k in KEPT]
-    order += list(range(10 * links, 10 * links + 4 * dof))
-    order += [10 * i + k for i in range(links) for k in ELIMINATED]
+    order = base.scan_order(ParameterLayout.of(robot))
     kept = sorted(order[k] for k in base.independent_columns(w[:, order]))
     dependent = [k for k in range(w.shape[1]) if k not in kept]
     scale = np.linalg.norm(w, axis=0)

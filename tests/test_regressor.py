@@ -94,13 +94,13 @@ def test_base_parameter_choice_is_robust_to_round_off(name):
         observation_matrix,
         scan_order,
     )
-    from dyngen.derive.regressor import standard_parameters
+    from dyngen.derive.regressor import ParameterLayout, standard_parameters
     from dyngen.load import load_robot
 
     robot = load_robot(ROOT / "robots" / f"{name}.yaml").robot
     dynamics = derive(robot)
     w = observation_matrix(robot, dynamics.regressor)
-    order = scan_order(len(robot.links), robot.dof)
+    order = scan_order(ParameterLayout.of(robot))
     chosen = sorted(order[k] for k in independent_columns(w[:, order]))
     rng = np.random.default_rng(1)
     for _ in range(3):
@@ -138,3 +138,82 @@ def test_base_parameters_are_khalils_readable_combinations(name):
     reach = sum(abs(default_value(link.a)) + abs(default_value(link.d)) for link in robot.links)
     largest = max(abs(c) for row in base.combination for c in row)
     assert largest <= max(1.0, 4 * reach, 4 * reach**2), largest
+
+
+def test_parameter_layout_places_the_robot_files_values():
+    """Every index ParameterLayout computes, read back against the PUMA's own link, motor and
+    friction values (I_O = I_C + m (‖c‖² 1 − c cᵀ) written out entry by entry here)."""
+    from dyngen.derive.regressor import ParameterLayout, standard_parameters
+    from dyngen.load import load_robot
+    from dyngen.model import default_value
+
+    robot = load_robot(ROOT / "robots" / "puma560.yaml").robot
+    layout = ParameterLayout.of(robot)
+    pi = np.array(standard_parameters(robot))
+    assert layout.count == pi.size == 10 * 6 + 4 * 6
+    for i, link in enumerate(robot.links):
+        m = default_value(link.mass)
+        c = np.array([default_value(x) for x in link.com])
+        i_c = np.array([[default_value(x) for x in row] for row in link.inertia])
+        assert pi[layout.link_index(i, layout.MASS)] == m
+        assert np.allclose(pi[layout.link(i)][layout.FIRST_MOMENT], m * c, rtol=1e-15, atol=0)
+        diagonal = [pi[layout.link_index(i, k)] for k in layout.INERTIA_DIAGONAL]
+        expected = [i_c[k, k] + m * (c @ c - c[k] ** 2) for k in range(3)]
+        assert np.allclose(diagonal, expected, rtol=1e-14, atol=0)
+        products = pi[layout.link(i)][layout.INERTIA][[1, 2, 4]]  # I_xy, I_xz, I_yz
+        expected = [
+            -m * c[0] * c[1],
+            -m * c[0] * c[2],
+            -m * c[1] * c[2],
+        ]  # the PUMA's I_C: diagonal
+        assert np.allclose(products, expected, rtol=1e-14, atol=0)
+        k = robot.coordinate_links.index(i)
+        motor, friction = link.motor, link.friction
+        assert motor is not None and friction is not None
+        rotor = default_value(motor.gear_ratio) ** 2 * default_value(motor.inertia)
+        assert pi[layout.joint_index(k, layout.ROTOR)] == pytest.approx(rotor, rel=1e-15)
+        assert pi[layout.joint_index(k, layout.VISCOUS)] == default_value(friction.viscous)
+        assert pi[layout.joint(k)][layout.COULOMB_POSITIVE] == default_value(
+            friction.coulomb_positive
+        )
+        assert pi[layout.joint(k)][layout.COULOMB_NEGATIVE] == default_value(
+            friction.coulomb_negative
+        )
+    assert pi[layout.every_link(layout.MASS)].tolist() == [
+        default_value(link.mass) for link in robot.links
+    ]
+
+
+def test_parameter_layout_partitions_pi_with_mimic_links():
+    """With more links than coordinates (mimic joints), the blocks tile 0 … P−1 exactly once
+    and name what they hold; link_position inverts link_index."""
+    from dyngen.derive.regressor import ParameterLayout
+
+    layout = ParameterLayout(links=4, dof=3)
+    names = layout.names()
+    assert layout.count == len(names) == 52
+    seen = []
+    for i in range(4):
+        seen += range(52)[layout.link(i)]
+        assert names[layout.link_index(i, layout.MASS)] == f"m{i + 1}"
+        assert names[layout.link(i)][layout.FIRST_MOMENT] == [f"mc_{a}{i + 1}" for a in "xyz"]
+        assert [names[layout.link_index(i, k)] for k in layout.INERTIA_DIAGONAL] == [
+            f"I_{a}{i + 1}" for a in ("xx", "yy", "zz")
+        ]
+        for offset in range(10):
+            assert layout.link_position(layout.link_index(i, offset)) == (i, offset)
+    assert seen == list(range(40)) == list(range(52)[layout.link_parameters])
+    for k in range(3):
+        seen += range(52)[layout.joint(k)]
+        assert names[layout.joint(k)] == [
+            f"I_a{k + 1}",
+            f"F_v{k + 1}",
+            f"F_c+{k + 1}",
+            f"F_c-{k + 1}",
+        ]
+        assert names[layout.joint_index(k, layout.COULOMB_NEGATIVE)] == f"F_c-{k + 1}"
+    assert seen == list(range(52))
+    assert names[layout.every_joint(layout.VISCOUS)] == ["F_v1", "F_v2", "F_v3"]
+    assert [layout.is_joint_parameter(k) for k in (39, 40)] == [False, True]
+    with pytest.raises(IndexError):
+        layout.link_position(40)

@@ -15,6 +15,7 @@ from dataclasses import dataclass
 from ..expr import Expr, evaluate_batch
 from ..kinematics import Symbols
 from ..model import JointType, Robot
+from .regressor import LINK_PARAMETERS, ParameterLayout
 
 SAMPLES = 40  # random states stacked into W
 SEED = 20260101  # fixed: the output must not depend on the run
@@ -83,12 +84,14 @@ def observation_matrix(robot: Robot, y: Sequence[Sequence[Expr]]):
 
 #: Within a link's ten (m, mc_x, mc_y, mc_z, I_xx, I_xy, I_xz, I_yy, I_yz, I_zz): the
 #: parameters Khalil's regrouping keeps, and those it folds into others (Khalil & Dombre,
-#: *Modeling, Identification and Control of Robots*, §12.5).
-KHALIL_KEPT = (4, 5, 6, 8, 9, 1, 2)  # XX, XY, XZ, YZ, ZZ, MX, MY
-KHALIL_FOLDED = (7, 3, 0)  # YY, MZ, M
+#: *Modeling, Identification and Control of Robots*, §12.5), as offsets in the block.
+KHALIL_KEPT = tuple(
+    LINK_PARAMETERS.index(name) for name in ("I_xx", "I_xy", "I_xz", "I_yz", "I_zz", "mc_x", "mc_y")
+)  # XX, XY, XZ, YZ, ZZ, MX, MY
+KHALIL_FOLDED = tuple(LINK_PARAMETERS.index(name) for name in ("I_yy", "mc_z", "m"))  # YY, MZ, M
 
 
-def scan_order(links: int, dof: int) -> list[int]:
+def scan_order(layout: ParameterLayout) -> list[int]:
     """The order in which columns are offered as independent: every link's XX, XY, XZ, YZ,
     ZZ, MX, MY (link 1 first), then the joints' I_a, F_v, F_c⁺, F_c⁻, then every link's YY,
     MZ, M. Khalil's rules eliminate exactly the last group, so the combinations come out as
@@ -96,9 +99,9 @@ def scan_order(links: int, dof: int) -> list[int]:
     of the geometry, instead of pivots such as 2426.65·I_yy3 that scanning m first gives
     on the PUMA 560 (a 1/a² blow-up).
     """
-    order = [10 * i + k for i in range(links) for k in KHALIL_KEPT]
-    order += list(range(10 * links, 10 * links + 4 * dof))
-    order += [10 * i + k for i in range(links) for k in KHALIL_FOLDED]
+    order = [layout.link_index(i, k) for i in range(layout.links) for k in KHALIL_KEPT]
+    order += list(range(layout.count)[layout.joint_parameters])
+    order += [layout.link_index(i, k) for i in range(layout.links) for k in KHALIL_FOLDED]
     return order
 
 
@@ -156,7 +159,7 @@ def _base_parameters(
 
     p = len(pi)
     w = observation_matrix(robot, y)
-    order = scan_order(len(robot.links), robot.dof)
+    order = scan_order(ParameterLayout.of(robot))
     independent = sorted(order[k] for k in independent_columns(w[:, order]))
     rank = len(independent)
     dependent = [k for k in range(p) if k not in set(independent)]

@@ -15,6 +15,7 @@ symbol and differentiating: Y_:k = ∂τ/∂π_k (exact, since τ is linear in �
 from __future__ import annotations
 
 from dataclasses import dataclass, replace
+from typing import ClassVar
 
 from ..expr import Expr, ancestors, derivative
 from ..kinematics import Symbols, joint_chain, joint_motion
@@ -29,7 +30,33 @@ JOINT_PARAMETERS = ("I_a", "F_v", "F_c+", "F_c-")
 
 @dataclass(frozen=True)
 class ParameterLayout:
-    """Where each standard parameter sits in π: ten per link, then four per coordinate."""
+    """Where each standard parameter sits in π: ten per link, then four per coordinate.
+
+        π = [link 0's ten, …, link L−1's ten, coordinate 0's four, …, coordinate N−1's four]
+
+    Within a link's block (:data:`LINK_PARAMETERS`): the mass at ``MASS``, the first moment
+    m c at ``FIRST_MOMENT``, I_O's six entries at ``INERTIA`` (its diagonal I_xx, I_yy,
+    I_zz at ``INERTIA_DIAGONAL``). Within a coordinate's block (:data:`JOINT_PARAMETERS`):
+    I_a at ``ROTOR``, F_v at ``VISCOUS``, F_c⁺ and F_c⁻ at ``COULOMB_POSITIVE`` and
+    ``COULOMB_NEGATIVE``. Every index of π is computed here.
+    """
+
+    LINK_SIZE: ClassVar[int] = len(LINK_PARAMETERS)
+    JOINT_SIZE: ClassVar[int] = len(JOINT_PARAMETERS)
+    MASS: ClassVar[int] = LINK_PARAMETERS.index("m")
+    FIRST_MOMENT: ClassVar[slice] = slice(
+        LINK_PARAMETERS.index("mc_x"), LINK_PARAMETERS.index("I_xx")
+    )
+    INERTIA: ClassVar[slice] = slice(LINK_PARAMETERS.index("I_xx"), len(LINK_PARAMETERS))
+    INERTIA_DIAGONAL: ClassVar[tuple[int, int, int]] = (
+        LINK_PARAMETERS.index("I_xx"),
+        LINK_PARAMETERS.index("I_yy"),
+        LINK_PARAMETERS.index("I_zz"),
+    )
+    ROTOR: ClassVar[int] = JOINT_PARAMETERS.index("I_a")
+    VISCOUS: ClassVar[int] = JOINT_PARAMETERS.index("F_v")
+    COULOMB_POSITIVE: ClassVar[int] = JOINT_PARAMETERS.index("F_c+")
+    COULOMB_NEGATIVE: ClassVar[int] = JOINT_PARAMETERS.index("F_c-")
 
     links: int
     dof: int
@@ -40,16 +67,52 @@ class ParameterLayout:
 
     @property
     def count(self) -> int:
-        return len(LINK_PARAMETERS) * self.links + len(JOINT_PARAMETERS) * self.dof
+        """P = 10 L + 4 N."""
+        return self.LINK_SIZE * self.links + self.JOINT_SIZE * self.dof
 
     def link(self, i: int) -> slice:
         """The ten inertial parameters of link i."""
-        return slice(len(LINK_PARAMETERS) * i, len(LINK_PARAMETERS) * (i + 1))
+        return slice(self.LINK_SIZE * i, self.LINK_SIZE * (i + 1))
 
     def joint(self, k: int) -> slice:
         """I_a, F_v, F_c⁺, F_c⁻ of coordinate k."""
-        start = len(LINK_PARAMETERS) * self.links + len(JOINT_PARAMETERS) * k
-        return slice(start, start + len(JOINT_PARAMETERS))
+        start = self.LINK_SIZE * self.links + self.JOINT_SIZE * k
+        return slice(start, start + self.JOINT_SIZE)
+
+    def link_index(self, i: int, offset: int) -> int:
+        """The index in π of link i's parameter at ``offset`` (``MASS``, …) in its block."""
+        return self.LINK_SIZE * i + offset
+
+    def joint_index(self, k: int, offset: int) -> int:
+        """The index in π of coordinate k's parameter at ``offset`` (``ROTOR``, …)."""
+        return self.LINK_SIZE * self.links + self.JOINT_SIZE * k + offset
+
+    def every_link(self, offset: int) -> slice:
+        """The parameter at ``offset`` of every link, in link order (``MASS``: the masses)."""
+        return slice(offset, self.LINK_SIZE * self.links, self.LINK_SIZE)
+
+    def every_joint(self, offset: int) -> slice:
+        """The parameter at ``offset`` of every coordinate (``ROTOR``: the rotor inertias)."""
+        return slice(self.LINK_SIZE * self.links + offset, self.count, self.JOINT_SIZE)
+
+    @property
+    def link_parameters(self) -> slice:
+        """Every link's ten: π[:10 L]."""
+        return slice(0, self.LINK_SIZE * self.links)
+
+    @property
+    def joint_parameters(self) -> slice:
+        """Every coordinate's four: π[10 L:]."""
+        return slice(self.LINK_SIZE * self.links, self.count)
+
+    def is_joint_parameter(self, index: int) -> bool:
+        return index >= self.LINK_SIZE * self.links
+
+    def link_position(self, index: int) -> tuple[int, int]:
+        """(i, offset) of a link parameter's index in π: π[index] = π[link(i)][offset]."""
+        if not 0 <= index < self.LINK_SIZE * self.links:
+            raise IndexError(f"{index} is not a link parameter of {self.links} links")
+        return divmod(index, self.LINK_SIZE)
 
     def names(self) -> list[str]:
         """Names in order, numbered from 1 as links and joints are (m1, mc_x1, …, I_a1, …)."""

@@ -7,6 +7,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..derive.regressor import ParameterLayout
 from ..model import Robot
 from ..pipeline import IdentificationModel
 
@@ -20,14 +21,21 @@ def parameter_scales(model: IdentificationModel) -> np.ndarray:
     the largest of that kind in the robot; 1 (SI unit) where all of those are 0.
     """
     pi = np.abs(np.asarray(model.standard, dtype=float))
-    links, dof = len(model.robot.links), model.robot.dof
+    layout = ParameterLayout.of(model.robot)
+    index = np.arange(pi.size)
     scales = np.empty_like(pi)
     groups: list[np.ndarray] = []
-    for i in range(links):
-        base = 10 * i
-        groups += [np.array([base]), np.arange(base + 1, base + 4), np.arange(base + 4, base + 10)]
-    joints = 10 * links + 4 * np.arange(dof)
-    groups += [joints, joints + 1, np.concatenate([joints + 2, joints + 3])]
+    for i in range(layout.links):
+        block = index[layout.link(i)]
+        groups += [block[[layout.MASS]], block[layout.FIRST_MOMENT], block[layout.INERTIA]]
+    joint = layout.every_joint
+    groups += [
+        index[joint(layout.ROTOR)],
+        index[joint(layout.VISCOUS)],
+        np.concatenate(
+            [index[joint(layout.COULOMB_POSITIVE)], index[joint(layout.COULOMB_NEGATIVE)]]
+        ),
+    ]
     for group in groups:
         largest = float(np.max(pi[group]))
         floor = 0.1 * largest if largest > 0 else 1.0
@@ -86,8 +94,10 @@ def clamp_joint_parameters(model, pi_star) -> tuple[np.ndarray, list[tuple[int, 
     identified file one that dyngen refuses.
     """
     pi_star = np.array(pi_star, dtype=float)
-    start = 10 * len(model.robot.links)  # the joint parameters, 4 per degree of freedom
-    clamped = [(k, float(pi_star[k])) for k in range(start, pi_star.size) if pi_star[k] < 0.0]
+    joints = ParameterLayout.of(model.robot).joint_parameters
+    clamped = [
+        (k, float(pi_star[k])) for k in range(joints.start, pi_star.size) if pi_star[k] < 0.0
+    ]
     for k, _ in clamped:
         pi_star[k] = 0.0
     return pi_star, clamped
@@ -95,15 +105,16 @@ def clamp_joint_parameters(model, pi_star) -> tuple[np.ndarray, list[tuple[int, 
 
 def link_values(pi_values: Sequence[float] | np.ndarray, robot: Robot) -> list[LinkValues]:
     """Invert π per link: m; c = (m c)/m (0 when m ≈ 0); I_C = I_O − m(‖c‖² 1 − c cᵀ); and
-    its joint's I_a, F_v, F_c± (10 per link in link order, then 4 per degree of freedom in
-    coordinate order; 0 for a mimic link, which has no joint parameters of its own)."""
+    its joint's I_a, F_v, F_c± (in π as :class:`ParameterLayout` places them; 0 for a mimic
+    link, which has no joint parameters of its own)."""
     pi = np.asarray(pi_values, dtype=float)
-    links = len(robot.links)
-    scale = max(1.0, float(np.max(np.abs(pi[0 : 10 * links : 10])))) if links else 1.0
+    layout = ParameterLayout.of(robot)
+    masses = pi[layout.every_link(layout.MASS)]
+    scale = max(1.0, float(np.max(np.abs(masses)))) if layout.links else 1.0
     coordinate = {link: k for k, link in enumerate(robot.coordinate_links)}
     out = []
-    for i in range(links):
-        m, hx, hy, hz, ixx, ixy, ixz, iyy, iyz, izz = pi[10 * i : 10 * i + 10]
+    for i in range(layout.links):
+        m, hx, hy, hz, ixx, ixy, ixz, iyy, iyz, izz = pi[layout.link(i)]
         i_o = np.array([[ixx, ixy, ixz], [ixy, iyy, iyz], [ixz, iyz, izz]])
         if abs(m) <= 1e-12 * scale:
             c = np.zeros(3)
@@ -112,8 +123,7 @@ def link_values(pi_values: Sequence[float] | np.ndarray, robot: Robot) -> list[L
             c = np.array([hx, hy, hz]) / m
         i_c = i_o - m * (c @ c * np.eye(3) - np.outer(c, c))
         if i in coordinate:
-            k = 10 * links + 4 * coordinate[i]
-            rotor, fv, fp, fn = pi[k : k + 4]
+            rotor, fv, fp, fn = pi[layout.joint(coordinate[i])]
         else:
             rotor = fv = fp = fn = 0.0
         out.append(

@@ -42,6 +42,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..derive.regressor import ParameterLayout
 from ..pipeline import IdentificationModel
 from .consistency import parameter_scales
 from .estimation import Estimate
@@ -171,9 +172,9 @@ def _svec_map(matrix_of, size: int, length: float) -> np.ndarray:
     order = np.lexsort((rows, cols))  # column by column
     rows, cols = rows[order], cols[order]
     factor = np.where(rows == cols, 1.0, np.sqrt(2.0))
-    g = np.empty((rows.size, 10))
-    for k in range(10):
-        unit = np.zeros(10)
+    g = np.empty((rows.size, ParameterLayout.LINK_SIZE))
+    for k in range(ParameterLayout.LINK_SIZE):
+        unit = np.zeros(ParameterLayout.LINK_SIZE)
         unit[k] = 1.0
         g[:, k] = matrix_of(unit, length)[rows, cols] * factor
     return g
@@ -185,8 +186,9 @@ def _svec_map(matrix_of, size: int, length: float) -> np.ndarray:
 
 def _length_scale(p: np.ndarray) -> float:
     """√(tr Σ / m) of the nominal link (its radius of gyration about the origin), else 1."""
-    m = p[0]
-    trace = 0.5 * (p[4] + p[7] + p[9])  # tr Σ = ½ tr I_O
+    m = p[ParameterLayout.MASS]
+    ixx, iyy, izz = (p[k] for k in ParameterLayout.INERTIA_DIAGONAL)
+    trace = 0.5 * (ixx + iyy + izz)  # tr Σ = ½ tr I_O
     if m > 0 and trace > 0:
         return float(np.sqrt(trace / m))
     return 1.0
@@ -205,12 +207,12 @@ def consistent_fit(
 
     assert mode is not Consistency.NONE
     assert result.compressed is not None
-    robot = model.robot
-    links, joints = len(robot.links), robot.dof
+    layout = ParameterLayout.of(model.robot)
+    links, joints = layout.links, layout.dof
     e = np.asarray(model.base.combination, dtype=float)
     pi0 = np.asarray(model.standard, dtype=float)
     p = pi0.size
-    if p != 10 * links + 4 * joints:
+    if p != layout.count:
         raise ValueError(f"{p} standard parameters for {links} links and {joints} joints")
     scales = parameter_scales(model)
     packed = result.compressed
@@ -250,18 +252,19 @@ def consistent_fit(
         cone_size = 4 if mode is Consistency.FULL else 6
         matrix_of = pseudo_inertia if mode is Consistency.FULL else spatial_inertia
         for i in range(links):
-            block = slice(10 * i, 10 * i + 10)
+            block = layout.link(i)
             g = _svec_map(matrix_of, cone_size, _length_scale(pi0[block]))
             a = np.zeros((g.shape[0], p + 1))
             a[:, block] = -g * scales[block]
             blocks.append(a)
             offsets.append(np.zeros(g.shape[0]))
             cones.append(clarabel.PSDTriangleConeT(cone_size))
-        joint_part = np.zeros((4 * joints, p + 1))
-        joint_part[:, 10 * links : p] = -np.diag(scales[10 * links :])
+        drives = layout.joint_parameters
+        joint_part = np.zeros((p - drives.start, p + 1))
+        joint_part[:, drives] = -np.diag(scales[drives])
         blocks.append(joint_part)
-        offsets.append(np.zeros(4 * joints))
-        cones.append(clarabel.NonnegativeConeT(4 * joints))
+        offsets.append(np.zeros(p - drives.start))
+        cones.append(clarabel.NonnegativeConeT(p - drives.start))
 
         settings = clarabel.DefaultSettings()
         for key, value in SOLVER_SETTINGS.items():
@@ -284,9 +287,9 @@ def consistent_fit(
                 f"with status {status} after {solution.iterations} iterations"
             )
         pi = np.asarray(solution.x)[:p] * scales
-        pi = _toward_nominal(pi, pi0, scales, unseen, links, mode)
-        pi = _unseen_to_nominal(pi, pi0, e, links, mode)
-        pi = project(pi, links, joints, mode, scales)
+        pi = _toward_nominal(pi, pi0, scales, unseen, layout, mode)
+        pi = _unseen_to_nominal(pi, pi0, e, layout, mode)
+        pi = project(pi, layout, mode, scales)
     beta = e @ pi
     return ConsistentFit(
         pi=pi,
@@ -307,11 +310,11 @@ def _feasible(p: np.ndarray, mode: Consistency) -> bool:
     return bool(values[0] >= -1e-12 * max(1.0, float(np.max(np.abs(values)))))
 
 
-def _all_feasible(pi: np.ndarray, links: int, mode: Consistency) -> bool:
-    joints = pi[10 * links :]
+def _all_feasible(pi: np.ndarray, layout: ParameterLayout, mode: Consistency) -> bool:
+    joints = pi[layout.joint_parameters]
     scale = max(1.0, float(np.max(np.abs(joints), initial=0.0)))
     return bool(np.all(joints >= -1e-12 * scale)) and all(
-        _feasible(pi[10 * i : 10 * i + 10], mode) for i in range(links)
+        _feasible(pi[layout.link(i)], mode) for i in range(layout.links)
     )
 
 
@@ -320,7 +323,7 @@ def _toward_nominal(
     pi0: np.ndarray,
     scales: np.ndarray,
     unseen: np.ndarray,
-    links: int,
+    layout: ParameterLayout,
     mode: Consistency,
 ) -> np.ndarray:
     """π + α d with d = S N Nᵀ S⁻¹ (π₀ − π), the largest α ∈ [0, 1] inside the cones.
@@ -332,17 +335,19 @@ def _toward_nominal(
     noise-free torques got a rotor of 0.024 kg m² split off its link's inertia).
     """
     d = scales * (unseen @ (unseen.T @ ((pi0 - pi) / scales)))
-    if _all_feasible(pi + d, links, mode):
+    if _all_feasible(pi + d, layout, mode):
         return pi + d
     low, high = 0.0, 1.0
     for _ in range(30):
         middle = 0.5 * (low + high)
-        low, high = (middle, high) if _all_feasible(pi + middle * d, links, mode) else (low, middle)
+        low, high = (
+            (middle, high) if _all_feasible(pi + middle * d, layout, mode) else (low, middle)
+        )
     return pi + low * d
 
 
 def _unseen_to_nominal(
-    pi: np.ndarray, pi0: np.ndarray, e: np.ndarray, links: int, mode: Consistency
+    pi: np.ndarray, pi0: np.ndarray, e: np.ndarray, layout: ParameterLayout, mode: Consistency
 ) -> np.ndarray:
     """Parameters the torques do not depend on at all (a zero column of E, such as the mass
     and first moments of a first link turning about the vertical) moved back to their
@@ -354,21 +359,28 @@ def _unseen_to_nominal(
     masses, so that a mass can reach 0 once m c has.
     """
     pi = np.array(pi, dtype=float)
-    unseen = np.flatnonzero(np.all(e == 0.0, axis=0))
-    order = sorted(unseen, key=lambda k: (k < 10 * links and k % 10 == 0, k))
+    unseen = [int(k) for k in np.flatnonzero(np.all(e == 0.0, axis=0))]
+
+    def is_mass(k: int) -> bool:
+        return not layout.is_joint_parameter(k) and layout.link_position(k)[1] == layout.MASS
+
+    order = sorted(unseen, key=lambda k: (is_mass(k), k))
     for _ in range(2):
         for k in order:
             if pi[k] == pi0[k]:
                 continue
-            if k >= 10 * links:  # rotor inertia or friction: ≥ 0
+            if layout.is_joint_parameter(k):  # rotor inertia or friction: ≥ 0
                 pi[k] = max(pi0[k], 0.0)
                 continue
-            block = slice(10 * (k // 10), 10 * (k // 10) + 10)
+            link, offset = layout.link_position(k)
+            block = layout.link(link)
             here, there = pi[k], pi0[k]
 
-            def at(fraction: float, block=block, k=k, here=here, there=there) -> np.ndarray:
+            def at(
+                fraction: float, block=block, offset=offset, here=here, there=there
+            ) -> np.ndarray:
                 trial = pi[block].copy()
-                trial[k % 10] = here + fraction * (there - here)
+                trial[offset] = here + fraction * (there - here)
                 return trial
 
             low, high = 0.0, 1.0  # at(low) is feasible (it is the solution), at(high) maybe not
@@ -383,8 +395,7 @@ def _unseen_to_nominal(
 
 def project(
     pi: np.ndarray,
-    links: int,
-    joints: int,
+    layout: ParameterLayout,
     mode: Consistency,
     scales: np.ndarray | None = None,
 ) -> np.ndarray:
@@ -392,26 +403,29 @@ def project(
     rotor inertias and friction below :data:`BOUNDARY` of their scale set to 0 (the
     interior point's distance from the bound I_a, F ≥ 0, not an estimate)."""
     pi = np.array(pi, dtype=float)
-    masses = np.abs(pi[0 : 10 * links : 10])
+    masses = np.abs(pi[layout.every_link(layout.MASS)])
     mass_scale = float(np.max(masses, initial=0.0))
-    for i in range(links):
-        block = slice(10 * i, 10 * i + 10)
+    for i in range(layout.links):
+        block = layout.link(i)
         pi[block] = _project_body(pi[block], mode, RESIDUE * mass_scale)
-    masses = np.abs(pi[0 : 10 * links : 10])
-    inertias = np.abs(np.concatenate([pi[10 * i + 4 : 10 * i + 10] for i in range(links)]))
+    masses = np.abs(pi[layout.every_link(layout.MASS)])
+    inertias = np.abs(
+        np.concatenate([pi[layout.link(i)][layout.INERTIA] for i in range(layout.links)])
+    )
     mass_scale = float(np.max(masses, initial=0.0))
     inertia_scale = float(np.max(inertias, initial=0.0))
-    for i in range(links):
-        body = pi[10 * i : 10 * i + 10]
+    for i in range(layout.links):
+        body = pi[layout.link(i)]
         if (
-            abs(body[0]) <= RESIDUE * mass_scale
-            and np.max(np.abs(body[4:])) <= RESIDUE * inertia_scale
+            abs(body[layout.MASS]) <= RESIDUE * mass_scale
+            and np.max(np.abs(body[layout.INERTIA])) <= RESIDUE * inertia_scale
         ):
-            pi[10 * i : 10 * i + 10] = 0.0
-    pi[10 * links :] = np.maximum(pi[10 * links :], 0.0)
+            pi[layout.link(i)] = 0.0
+    drives = layout.joint_parameters
+    pi[drives] = np.maximum(pi[drives], 0.0)
     if scales is not None:
-        near = pi[10 * links :] < BOUNDARY * scales[10 * links :]
-        pi[10 * links :][near] = 0.0
+        near = pi[drives] < BOUNDARY * scales[drives]
+        pi[drives][near] = 0.0
     return pi
 
 
@@ -426,12 +440,13 @@ def _project_body(p: np.ndarray, mode: Consistency, no_mass: float) -> np.ndarra
     the origin and I_C small), so that the file's I_C passes the loader's checks, and it
     forces nothing onto a massless link (m = 0, I = 0 stays 0).
     """
-    m = float(p[0])
-    i_o = np.array([[p[4], p[5], p[6]], [p[5], p[7], p[8]], [p[6], p[8], p[9]]])
+    m = float(p[ParameterLayout.MASS])
+    ixx, ixy, ixz, iyy, iyz, izz = p[ParameterLayout.INERTIA]
+    i_o = np.array([[ixx, ixy, ixz], [ixy, iyy, iyz], [ixz, iyz, izz]])
     if m <= no_mass:
         m, c = 0.0, np.zeros(3)
     else:
-        c = p[1:4] / m
+        c = p[ParameterLayout.FIRST_MOMENT] / m
     shift = m * (c @ c * np.eye(3) - np.outer(c, c))
     i_c = i_o - shift
     full = mode is Consistency.FULL

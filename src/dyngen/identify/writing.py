@@ -7,6 +7,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..derive.regressor import ParameterLayout
 from ..errors import Diagnostic
 from ..linalg import inertia_defects
 from ..model import Matrix3, Parameter, Robot, default_value
@@ -27,9 +28,11 @@ def _clean(x: float) -> float:
 def _motor_threshold(model: IdentificationModel) -> float:
     """|I_a| or |F| at or below this is round-off: no motor or friction block is added for it."""
     pi = np.abs(np.asarray(model.standard, dtype=float))
-    links = len(model.robot.links)
-    inertias = [pi[10 * i + k] for i in range(links) for k in (4, 7, 9)]
-    inertias += list(pi[10 * links :: 4])
+    layout = ParameterLayout.of(model.robot)
+    inertias = [
+        pi[layout.link_index(i, k)] for i in range(layout.links) for k in layout.INERTIA_DIAGONAL
+    ]
+    inertias += list(pi[layout.every_joint(layout.ROTOR)])
     return 1e-9 * max(1.0, max(inertias, default=0.0))
 
 
@@ -207,7 +210,7 @@ def physical_warnings(
     values = written_values(pi_star, robot)
     threshold = _motor_threshold(model)
     alone = _alone(model)
-    links = len(robot.links)
+    layout = ParameterLayout.of(robot)
     coordinate = {link: k for k, link in enumerate(robot.coordinate_links)}
     out = []
     refuse = "; dyngen will refuse the file until it is fixed"
@@ -236,7 +239,7 @@ def physical_warnings(
             )
         if v.mass < 0:
             warn(f"{path}.mass", f"identified mass {v.mass:.6g} kg is negative")
-        first = np.asarray(pi_star[10 * i + 1 : 10 * i + 4], dtype=float)
+        first = np.asarray(pi_star[layout.link(i)][layout.FIRST_MOMENT], dtype=float)
         if v.mass == 0.0 and np.max(np.abs(first)) > threshold:
             out.append(
                 Diagnostic(
@@ -257,17 +260,21 @@ def physical_warnings(
             )
         if i not in coordinate:
             continue
-        joint = 10 * links + 4 * coordinate[i]
+        k = coordinate[i]
         if v.rotor < -threshold:
             warn(
                 f"{path}.motor.inertia",
                 f"identified rotor inertia k_r^2 I_m = {v.rotor:.6g} kg m^2 is negative"
-                + significance(joint, v.rotor),
+                + significance(layout.joint_index(k, layout.ROTOR), v.rotor),
             )
-        friction = (("F_v", v.viscous), ("F_c+", v.coulomb[0]), ("F_c-", v.coulomb[1]))
+        friction = (
+            ("F_v", layout.VISCOUS, v.viscous),
+            ("F_c+", layout.COULOMB_POSITIVE, v.coulomb[0]),
+            ("F_c-", layout.COULOMB_NEGATIVE, v.coulomb[1]),
+        )
         negative = [
-            f"{label} {x:.6g}{significance(joint + 1 + k, x)}"
-            for k, (label, x) in enumerate(friction)
+            f"{label} {x:.6g}{significance(layout.joint_index(k, offset), x)}"
+            for label, offset, x in friction
             if x < -threshold
         ]
         if negative:
