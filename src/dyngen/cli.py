@@ -594,20 +594,33 @@ def _load(
     return loaded
 
 
+# the options identify and excite share: a file to write, a positive number, --plot, --quiet
+_FILE = click.Path(dir_okay=False, path_type=Path)
+_POSITIVE = click.FloatRange(min=0, min_open=True)
+_QUIET_REPORT = click.option(
+    "--quiet", "-q", is_flag=True, help="Print nothing but problems (no report)."
+)
+
+
+def _output_option(what: str):
+    """-o/--output FILE, required: ``what`` the command writes there."""
+    return click.option("--output", "-o", "output", required=True, type=_FILE, help=what)
+
+
+def _plot_option(what: str):
+    """--plot FILE (parameter ``plot_file``), optional: ``what`` the PNG shows."""
+    return click.option("--plot", "plot_file", type=_FILE, default=None, help=what)
+
+
 @main.command()
 @click.argument("robot_file", type=click.Path(path_type=Path))
 @click.argument("log_file", type=click.Path(path_type=Path))
-@click.option(
-    "--output",
-    "-o",
-    "output",
-    required=True,
-    type=click.Path(dir_okay=False, path_type=Path),
-    help="Identified robot file to write: the input's with masses, COMs, inertias, motors and friction replaced.",
+@_output_option(
+    "Identified robot file to write: the input's with masses, COMs, inertias, motors and friction replaced."
 )
 @click.option(
     "--cutoff",
-    type=click.FloatRange(min=0, min_open=True),
+    type=_POSITIVE,
     default=None,
     help="Low-pass cutoff in Hz for a log with a time column t, below half its sample rate "
     "(q and tau are filtered, qd and qdd differentiated)  [default: 10]",
@@ -629,18 +642,14 @@ def _load(
 @click.option(
     "--validate",
     "validate_log",
-    type=click.Path(dir_okay=False, path_type=Path),
+    type=_FILE,
     default=None,
     help="A second log (same columns): report the identified and the nominal model's torque RMS error on it per joint.",
 )
-@click.option(
-    "--plot",
-    "plot_file",
-    type=click.Path(dir_okay=False, path_type=Path),
-    default=None,
-    help="PNG to write: measured and predicted torque per joint over time (identified and nominal) and the residuals.",
+@_plot_option(
+    "PNG to write: measured and predicted torque per joint over time (identified and nominal) and the residuals."
 )
-@click.option("--quiet", "-q", is_flag=True, help="Print nothing but problems (no report).")
+@_QUIET_REPORT
 def identify(
     robot_file: Path,
     log_file: Path,
@@ -688,26 +697,21 @@ def identify(
 
 
 @main.command()
-@click.argument("robot_file", type=click.Path(dir_okay=False, path_type=Path))
-@click.option(
-    "--output",
-    "-o",
-    "output",
-    required=True,
-    type=click.Path(dir_okay=False, path_type=Path),
-    help="Trajectory CSV to write: t, q1..qN, qd1..qN, qdd1..qN (the reference for the controller).",
+@click.argument("robot_file", type=_FILE)
+@_output_option(
+    "Trajectory CSV to write: t, q1..qN, qd1..qN, qdd1..qN (the reference for the controller)."
 )
 @click.option("--harmonics", type=click.IntRange(min=1, max=20), default=5, show_default=True)
 @click.option(
     "--base-frequency",
-    type=click.FloatRange(min=0, min_open=True),
+    type=_POSITIVE,
     default=0.1,
     show_default=True,
     help="Fundamental f0 in Hz: the trajectory's period is 1/f0.",
 )
 @click.option(
     "--rate",
-    type=click.FloatRange(min=0, min_open=True),
+    type=_POSITIVE,
     default=100.0,
     show_default=True,
     help="Samples per second in the CSV.",
@@ -721,21 +725,21 @@ def identify(
     help="Position limits LOWER UPPER (rad or m) for joints whose robot file gives none.",
 )
 @click.option(
-    "--qd-max", type=click.FloatRange(min=0, min_open=True), default=None,
-    help="Speed limit for joints whose robot file gives none.",
-)  # fmt: skip
-@click.option(
-    "--qdd-max", type=click.FloatRange(min=0, min_open=True), default=None,
-    help="Acceleration limit for joints whose robot file gives none.",
-)  # fmt: skip
-@click.option(
-    "--plot",
-    "plot_file",
-    type=click.Path(dir_okay=False, path_type=Path),
+    "--qd-max",
+    type=_POSITIVE,
     default=None,
-    help="PNG to write: q, qd and qdd of each joint over one period with its limits (needs matplotlib).",
+    help="Speed limit for joints whose robot file gives none.",
 )
-@click.option("--quiet", "-q", is_flag=True, help="Print nothing but problems (no report).")
+@click.option(
+    "--qdd-max",
+    type=_POSITIVE,
+    default=None,
+    help="Acceleration limit for joints whose robot file gives none.",
+)
+@_plot_option(
+    "PNG to write: q, qd and qdd of each joint over one period with its limits (needs matplotlib)."
+)
+@_QUIET_REPORT
 def excite(
     robot_file: Path,
     output: Path,

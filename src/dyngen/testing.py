@@ -8,14 +8,17 @@ nothing from dyngen, so that the reference can keep offering the old names
 
 from __future__ import annotations
 
+import functools
 import math
-from collections.abc import Sequence
-from typing import Any
+from collections.abc import Callable, Sequence
+from typing import Any, ParamSpec
 
 import numpy as np
 import yaml
 
 __all__ = ["random_robot_dict", "random_robot_yaml", "random_tree_dict"]
+
+P = ParamSpec("P")
 
 _CONVENTIONS = ("standard", "modified")
 _JOINTS = ("revolute", "prismatic")
@@ -38,6 +41,23 @@ def _random_angle(rng: np.random.Generator) -> str | int | float:
     if rng.random() < 0.3:
         return _EXACT_ANGLES[int(rng.integers(len(_EXACT_ANGLES)))]
     return float(rng.uniform(-math.pi, math.pi))
+
+
+def _joint_types(
+    rng: np.random.Generator, dof: int, joint_types: str | Sequence[str] | None
+) -> list[str]:
+    """The ``dof`` joint types: drawn (prismatic with probability 0.3) for None, else as given."""
+    if dof < 1:
+        raise ValueError("dof must be >= 1")
+    if joint_types is None:
+        joints = ["prismatic" if rng.random() < 0.3 else "revolute" for _ in range(dof)]
+    elif isinstance(joint_types, str):
+        joints = [joint_types] * dof
+    else:
+        joints = list(joint_types)
+    if len(joints) != dof or any(j not in _JOINTS for j in joints):
+        raise ValueError(f"joint_types must be {dof} of {_JOINTS}, got {joint_types!r}")
+    return joints
 
 
 def random_robot_dict(
@@ -93,23 +113,10 @@ def random_robot_dict(
         raise ValueError(f"convention must be one of {(*_CONVENTIONS, 'frames')}")
     if mimic or fixed:
         raise ValueError("mimic and fixed joints need convention='frames'")
-    if dof < 1:
-        raise ValueError("dof must be >= 1")
-    if joint_types is None:
-        joints = ["prismatic" if rng.random() < 0.3 else "revolute" for _ in range(dof)]
-    elif isinstance(joint_types, str):
-        joints = [joint_types] * dof
-    else:
-        joints = list(joint_types)
-    if len(joints) != dof or any(j not in _JOINTS for j in joints):
-        raise ValueError(f"joint_types must be {dof} of {_JOINTS}, got {joint_types!r}")
+    joints = _joint_types(rng, dof, joint_types)
     links = []
     for joint in joints:
-        mass = float(rng.uniform(0.5, 5.0))
-        spreads = mass * rng.uniform(0.002, 0.05, size=3)  # m <x^2>, m <y^2>, m <z^2>
-        principal = spreads.sum() - spreads  # (b + c, a + c, a + b)
-        rot = _random_rotation(rng)
-        inertia = rot @ np.diag(principal) @ rot.T
+        mass, inertia = _random_mass_inertia(rng)
         links.append(
             {
                 "joint": joint,
@@ -119,14 +126,7 @@ def random_robot_dict(
                 "theta": _random_angle(rng),
                 "mass": mass,
                 "com": [float(x) for x in rng.uniform(-0.2, 0.2, size=3)],
-                "inertia": {
-                    "ixx": float(inertia[0, 0]),
-                    "iyy": float(inertia[1, 1]),
-                    "izz": float(inertia[2, 2]),
-                    "ixy": float(inertia[0, 1]),
-                    "ixz": float(inertia[0, 2]),
-                    "iyz": float(inertia[1, 2]),
-                },
+                "inertia": inertia,
             }
         )
     robot: dict[str, Any] = {"name": f"random_{convention}_{dof}dof"}
@@ -208,24 +208,32 @@ _EXACT_AXES = tuple(
 )  # +-x, +-y, +-z
 
 
-def _random_inertial(rng: np.random.Generator) -> dict[str, Any]:
-    """mass ~ U[0.5, 5], com ~ U[-0.2, 0.2]^3, inertia R diag(b+c, a+c, a+b) R^T (physical)."""
+def _random_mass_inertia(rng: np.random.Generator) -> tuple[float, dict[str, float]]:
+    """mass ~ U[0.5, 5] and the robot file's inertia entries of R diag(b+c, a+c, a+b) R^T,
+    R a random rotation and m <x^2>, m <y^2>, m <z^2> = (a, b, c) ~ m U[0.002, 0.05]^3: a
+    physical body (SPD, strict triangle inequality)."""
     mass = float(rng.uniform(0.5, 5.0))
-    spreads = mass * rng.uniform(0.002, 0.05, size=3)
-    principal = spreads.sum() - spreads
+    spreads = mass * rng.uniform(0.002, 0.05, size=3)  # m <x^2>, m <y^2>, m <z^2>
+    principal = spreads.sum() - spreads  # (b + c, a + c, a + b)
     rot = _random_rotation(rng)
     inertia = rot @ np.diag(principal) @ rot.T
+    return mass, {
+        "ixx": float(inertia[0, 0]),
+        "iyy": float(inertia[1, 1]),
+        "izz": float(inertia[2, 2]),
+        "ixy": float(inertia[0, 1]),
+        "ixz": float(inertia[0, 2]),
+        "iyz": float(inertia[1, 2]),
+    }
+
+
+def _random_inertial(rng: np.random.Generator) -> dict[str, Any]:
+    """mass and inertia as :func:`_random_mass_inertia`, then com ~ U[-0.2, 0.2]^3."""
+    mass, inertia = _random_mass_inertia(rng)
     return {
         "mass": mass,
         "com": [float(x) for x in rng.uniform(-0.2, 0.2, size=3)],
-        "inertia": {
-            "ixx": float(inertia[0, 0]),
-            "iyy": float(inertia[1, 1]),
-            "izz": float(inertia[2, 2]),
-            "ixy": float(inertia[0, 1]),
-            "ixz": float(inertia[0, 2]),
-            "iyz": float(inertia[1, 2]),
-        },
+        "inertia": inertia,
     }
 
 
@@ -253,16 +261,7 @@ def random_tree_dict(
     and friction go on the degrees of freedom only; ``parameters`` makes one mass, one com
     element and (if any) one motor or friction value runtime parameters.
     """
-    if dof < 1:
-        raise ValueError("dof must be >= 1")
-    if joint_types is None:
-        joints = ["prismatic" if rng.random() < 0.3 else "revolute" for _ in range(dof)]
-    elif isinstance(joint_types, str):
-        joints = [joint_types] * dof
-    else:
-        joints = list(joint_types)
-    if len(joints) != dof or any(j not in _JOINTS for j in joints):
-        raise ValueError(f"joint_types must be {dof} of {_JOINTS}, got {joint_types!r}")
+    joints = _joint_types(rng, dof, joint_types)
     n_fixed = int(rng.integers(1, 3)) if fixed is None else fixed
     kinds = [*joints, *["fixed"] * n_fixed, *(["mimic"] if mimic else [])]
     order = rng.permutation(len(kinds))
@@ -344,31 +343,20 @@ def random_tree_dict(
     return robot
 
 
-def random_robot_yaml(
-    rng: np.random.Generator,
-    dof: int,
-    convention: str = "standard",
-    joint_types: str | Sequence[str] | None = None,
-    *,
-    motors: bool = False,
-    friction: bool = False,
-    parameters: bool = False,
-    mimic: bool = False,
-    fixed: int | None = None,
-) -> str:
-    """Valid random robot YAML (see :func:`random_robot_dict`); floats round-trip exactly."""
-    return yaml.safe_dump(
-        random_robot_dict(
-            rng,
-            dof,
-            convention,
-            joint_types,
-            motors=motors,
-            friction=friction,
-            parameters=parameters,
-            mimic=mimic,
-            fixed=fixed,
-        ),
-        sort_keys=False,
-        default_flow_style=None,
-    )
+def _dumped(draw: Callable[P, dict[str, Any]], name: str, doc: str) -> Callable[P, str]:
+    """``draw`` with its robot dict dumped as YAML: the same parameters, checked as its."""
+
+    @functools.wraps(draw)  # inspect.signature(dumped) shows draw's parameters
+    def dumped(*args: P.args, **kwargs: P.kwargs) -> str:
+        return yaml.safe_dump(draw(*args, **kwargs), sort_keys=False, default_flow_style=None)
+
+    dumped.__name__ = dumped.__qualname__ = name
+    dumped.__doc__ = doc
+    return dumped
+
+
+random_robot_yaml = _dumped(
+    random_robot_dict,
+    "random_robot_yaml",
+    "Valid random robot YAML (see :func:`random_robot_dict`); floats round-trip exactly.",
+)
