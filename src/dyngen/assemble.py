@@ -28,7 +28,7 @@ from __future__ import annotations
 
 import difflib
 import math
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 
 from .errors import Collector
@@ -136,32 +136,40 @@ def _clean(x: float) -> float:
     return x + 0.0  # −0.0 → 0.0, so that equal models print equal code
 
 
-def _cleaned(v: Vec) -> Vec:
-    return _clean(float(v[0])), _clean(float(v[1])), _clean(float(v[2]))
+def _vector(entry: Callable[[int], float]) -> Vec:
+    """(entry(0), entry(1), entry(2))."""
+    return entry(0), entry(1), entry(2)
+
+
+def _matrix(entry: Callable[[int, int], float]) -> Mat:
+    """The 3 × 3 matrix of entry(i, j), row by row."""
+    return (
+        _vector(lambda j: entry(0, j)),
+        _vector(lambda j: entry(1, j)),
+        _vector(lambda j: entry(2, j)),
+    )
+
+
+def _cleaned(v: Sequence[float]) -> Vec:
+    return _vector(lambda i: _clean(float(v[i])))
 
 
 def matmul(a: Mat, b: Mat) -> Mat:
-    return tuple(  # type: ignore[return-value]
-        tuple(
-            _clean(sum(a[i][k] * b[k][j] for k in range(3) if a[i][k] and b[k][j]))
-            for j in range(3)
-        )
-        for i in range(3)
+    return _matrix(
+        lambda i, j: _clean(sum(a[i][k] * b[k][j] for k in range(3) if a[i][k] and b[k][j]))
     )
 
 
 def matvec(a: Mat, v: Vec) -> Vec:
-    return tuple(
-        _clean(sum(a[i][k] * v[k] for k in range(3) if a[i][k] and v[k])) for i in range(3)
-    )  # type: ignore[return-value]
+    return _vector(lambda i: _clean(sum(a[i][k] * v[k] for k in range(3) if a[i][k] and v[k])))
 
 
 def transpose(a: Mat) -> Mat:
-    return tuple(tuple(a[j][i] for j in range(3)) for i in range(3))  # type: ignore[return-value]
+    return _matrix(lambda i, j: a[j][i])
 
 
 def add(a: Vec, b: Vec) -> Vec:
-    return tuple(_clean(x + y) for x, y in zip(a, b, strict=True))  # type: ignore[return-value]
+    return _vector(lambda i: _clean(a[i] + b[i]))
 
 
 Transform = tuple[Mat, Vec]
@@ -198,23 +206,19 @@ def canonical_rotation(r: Mat) -> tuple[Mat, tuple[float, float, float]]:
     """R(rpy) and rpy for the roll, pitch, yaw of ``r``: within round-off of ``r``, and
     exactly what a robot file giving those angles (as :mod:`dyngen.robot_file` writes
     them) reads back to, so that a converted file models the same numbers bit for bit."""
-    rpy = tuple(snap_angle(Quantity(a)) for a in matrix_rpy(r))
-    return rpy_matrix(rpy), tuple(a.value for a in rpy)  # type: ignore[arg-type, return-value]
+    roll, pitch, yaw = (snap_angle(Quantity(a)) for a in matrix_rpy(r))
+    return rpy_matrix((roll, pitch, yaw)), (roll.value, pitch.value, yaw.value)
 
 
 def joint_motion(kind: str, axis: Vec, q: float) -> Transform:
     """M(q): rotation by q about the unit ``axis`` (Rodrigues) or translation q·axis."""
     if kind == "prismatic":
-        return IDENTITY, tuple(_clean(q * a) for a in axis)  # type: ignore[return-value]
+        return IDENTITY, _vector(lambda i: _clean(q * axis[i]))
     c, s = cos_sin(snap_angle(Quantity(q)))
     x, y, z = axis
     k: Mat = ((0.0, -z, y), (z, 0.0, -x), (-y, x, 0.0))
-    return tuple(  # type: ignore[return-value]
-        tuple(
-            _clean((c if i == j else 0.0) + (1 - c) * axis[i] * axis[j] + s * k[i][j])
-            for j in range(3)
-        )
-        for i in range(3)
+    return _matrix(
+        lambda i, j: _clean((c if i == j else 0.0) + (1 - c) * axis[i] * axis[j] + s * k[i][j])
     ), ZERO3
 
 
@@ -266,7 +270,7 @@ def assemble(
     parameters: tuple[Parameter, ...] = (),
     source: str = "<robot>",
     options: Options | None = None,
-    frames: list[FrameRecord] = (),  # type: ignore[assignment]
+    frames: Sequence[FrameRecord] = (),
     frames_for_merged_links: bool = True,
 ) -> Robot | None:
     """The tree model of ``links`` and ``joints``; None (with errors in ``diag``) if invalid."""
@@ -470,8 +474,10 @@ def assemble(
         visited = [jname]
         while master in mimic_of and joint_by_name[master].type in MOVABLE:
             if master in visited:
+                mimic = joint_by_name[jname].mimic
+                assert mimic is not None  # jname is in mimic_of: it has a <mimic>
                 error(
-                    joint_by_name[jname].mimic.where,  # type: ignore[union-attr]
+                    mimic.where,
                     "mimic joints follow each other in a loop: " + " -> ".join([*visited, master]),
                 )
                 return None
@@ -540,16 +546,13 @@ def assemble(
         composed = compose(t_parent, origin)
         if joint.type in MOVABLE and joint.name not in held_value:
             norm = math.sqrt(sum(a * a for a in joint.axis))
-            axis = (
-                tuple(_clean(a / norm) for a in joint.axis)
-                if norm != 1.0
-                else tuple(_clean(a) for a in joint.axis)
-            )
+            axis = _unit(joint.axis) if norm != 1.0 else _cleaned(joint.axis)
             if t_parent == IDENTITY_TRANSFORM:
-                rotation, rpy = composed[0], tuple(snap_angle(a).value for a in joint.rpy)
+                roll, pitch, yaw = (snap_angle(a).value for a in joint.rpy)
+                rotation, rpy = composed[0], (roll, pitch, yaw)
             else:
                 rotation, rpy = canonical_rotation(composed[0])
-            frame = JointFrame(composed[1], rotation, axis, tuple(_clean(a) for a in rpy))  # type: ignore[arg-type]
+            frame = JointFrame(composed[1], rotation, axis, _cleaned(rpy))
             idx = len(new_links)
             index_of_joint[joint.name] = idx
             limits = joint.limits
@@ -690,7 +693,7 @@ def _has_parameter(piece: _Piece) -> bool:
 
 def _unit(axis: Vec) -> Vec:
     norm = math.sqrt(sum(a * a for a in axis))
-    return tuple(_clean(a / norm) for a in axis)  # type: ignore[return-value]
+    return _vector(lambda i: _clean(axis[i] / norm))
 
 
 def _combine(pieces: list[_Piece]) -> tuple[Scalar, Vector3, Matrix3]:
@@ -719,7 +722,5 @@ def _combine(pieces: list[_Piece]) -> tuple[Scalar, Vector3, Matrix3]:
                 inertia[i][j] += _constant(p.inertia[i][j]) + m * (
                     (dd if i == j else 0.0) - d[i] * d[j]
                 )
-    sym = tuple(
-        tuple(_clean(0.5 * (inertia[i][j] + inertia[j][i])) for j in range(3)) for i in range(3)
-    )
-    return total, _cleaned(c), sym  # type: ignore[return-value]
+    sym = _matrix(lambda i, j: _clean(0.5 * (inertia[i][j] + inertia[j][i])))
+    return total, _cleaned(c), sym

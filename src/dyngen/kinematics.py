@@ -24,7 +24,17 @@ from dataclasses import dataclass
 
 from .expr import Expr, ExprGraph, Operand
 from .linalg import IDENTITY, ZERO3, Mat3, Vec3, matmul, matvec, transpose, vadd
-from .model import Angle, Convention, JointType, Link, Parameter, Robot, Scalar
+from .model import (
+    Angle,
+    Convention,
+    JointType,
+    Link,
+    Matrix3,
+    Parameter,
+    Robot,
+    Scalar,
+    Vector3,
+)
 from .quantity import cos_sin
 from .rigid_body import SpatialInertia
 
@@ -89,11 +99,11 @@ class Symbols:
         """A robot-file number as an operand: constants stay floats, parameters are symbols."""
         return self.params[x.index] if isinstance(x, Parameter) else float(x)
 
-    def vector(self, v) -> Vec3:
-        return tuple(self.value(x) for x in v)  # type: ignore[return-value]
+    def vector(self, v: Vector3) -> Vec3:
+        return self.value(v[0]), self.value(v[1]), self.value(v[2])
 
-    def matrix(self, m) -> Mat3:
-        return tuple(self.vector(row) for row in m)  # type: ignore[return-value]
+    def matrix(self, m: Matrix3) -> Mat3:
+        return self.vector(m[0]), self.vector(m[1]), self.vector(m[2])
 
     def cos_sin(self, angle: Angle) -> tuple[Operand, Operand]:
         """(cos, sin), exact for constant multiples of π/2."""
@@ -146,10 +156,12 @@ def axis_rotation(axis: tuple[float, float, float]) -> Mat3:
     s_v2 = tuple(
         tuple(sum(s_v[r][k] * s_v[k][c] for k in range(3)) for c in range(3)) for r in range(3)
     )
-    return tuple(  # type: ignore[return-value]
-        tuple((1.0 if r == c else 0.0) + s_v[r][c] + f * s_v2[r][c] for c in range(3))
-        for r in range(3)
-    )
+
+    def row(r: int) -> tuple[float, float, float]:
+        e0, e1, e2 = ((1.0 if r == c else 0.0) + s_v[r][c] + f * s_v2[r][c] for c in range(3))
+        return e0, e1, e2
+
+    return row(0), row(1), row(2)
 
 
 def frame_split(link: Link) -> tuple[Transform, Transform]:
