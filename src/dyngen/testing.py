@@ -8,7 +8,6 @@ nothing from dyngen, so that the reference can keep offering the old names
 
 from __future__ import annotations
 
-import functools
 import math
 from collections.abc import Callable, Sequence
 from typing import Any, ParamSpec
@@ -344,9 +343,9 @@ def random_tree_dict(
 
 
 def _dumped(draw: Callable[P, dict[str, Any]], name: str, doc: str) -> Callable[P, str]:
-    """``draw`` with its robot dict dumped as YAML: the same parameters, checked as its."""
+    """``draw`` with its robot dict dumped as YAML: the same parameters, checked as its by
+    mypy (ParamSpec); at run time the signature reads (*args, **kwargs)."""
 
-    @functools.wraps(draw)  # inspect.signature(dumped) shows draw's parameters
     def dumped(*args: P.args, **kwargs: P.kwargs) -> str:
         return yaml.safe_dump(draw(*args, **kwargs), sort_keys=False, default_flow_style=None)
 
