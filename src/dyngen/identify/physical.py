@@ -259,12 +259,12 @@ def consistent_fit(
             blocks.append(a)
             offsets.append(np.zeros(g.shape[0]))
             cones.append(clarabel.PSDTriangleConeT(cone_size))
-        drives = layout.joint_parameters
-        joint_part = np.zeros((p - drives.start, p + 1))
+        drives, drive_count = layout.joint_parameters, layout.JOINT_SIZE * joints  # I_a, F ≥ 0
+        joint_part = np.zeros((drive_count, p + 1))
         joint_part[:, drives] = -np.diag(scales[drives])
         blocks.append(joint_part)
-        offsets.append(np.zeros(p - drives.start))
-        cones.append(clarabel.NonnegativeConeT(p - drives.start))
+        offsets.append(np.zeros(drive_count))
+        cones.append(clarabel.NonnegativeConeT(drive_count))
 
         settings = clarabel.DefaultSettings()
         for key, value in SOLVER_SETTINGS.items():
