@@ -28,7 +28,7 @@ from __future__ import annotations
 
 import difflib
 import math
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 
 from .errors import Collector
@@ -136,28 +136,40 @@ def _clean(x: float) -> float:
     return x + 0.0  # −0.0 → 0.0, so that equal models print equal code
 
 
+def _vector(entry: Callable[[int], float]) -> Vec:
+    """(entry(0), entry(1), entry(2))."""
+    return entry(0), entry(1), entry(2)
+
+
+def _matrix(entry: Callable[[int, int], float]) -> Mat:
+    """The 3 × 3 matrix of entry(i, j), row by row."""
+    return (
+        _vector(lambda j: entry(0, j)),
+        _vector(lambda j: entry(1, j)),
+        _vector(lambda j: entry(2, j)),
+    )
+
+
+def _cleaned(v: Sequence[float]) -> Vec:
+    return _vector(lambda i: _clean(float(v[i])))
+
+
 def matmul(a: Mat, b: Mat) -> Mat:
-    return tuple(  # type: ignore[return-value]
-        tuple(
-            _clean(sum(a[i][k] * b[k][j] for k in range(3) if a[i][k] and b[k][j]))
-            for j in range(3)
-        )
-        for i in range(3)
+    return _matrix(
+        lambda i, j: _clean(sum(a[i][k] * b[k][j] for k in range(3) if a[i][k] and b[k][j]))
     )
 
 
 def matvec(a: Mat, v: Vec) -> Vec:
-    return tuple(
-        _clean(sum(a[i][k] * v[k] for k in range(3) if a[i][k] and v[k])) for i in range(3)
-    )  # type: ignore[return-value]
+    return _vector(lambda i: _clean(sum(a[i][k] * v[k] for k in range(3) if a[i][k] and v[k])))
 
 
 def transpose(a: Mat) -> Mat:
-    return tuple(tuple(a[j][i] for j in range(3)) for i in range(3))  # type: ignore[return-value]
+    return _matrix(lambda i, j: a[j][i])
 
 
 def add(a: Vec, b: Vec) -> Vec:
-    return tuple(_clean(x + y) for x, y in zip(a, b, strict=True))  # type: ignore[return-value]
+    return _vector(lambda i: _clean(a[i] + b[i]))
 
 
 Transform = tuple[Mat, Vec]
@@ -194,23 +206,19 @@ def canonical_rotation(r: Mat) -> tuple[Mat, tuple[float, float, float]]:
     """R(rpy) and rpy for the roll, pitch, yaw of ``r``: within round-off of ``r``, and
     exactly what a robot file giving those angles (as :mod:`dyngen.robot_file` writes
     them) reads back to, so that a converted file models the same numbers bit for bit."""
-    rpy = tuple(snap_angle(Quantity(a)) for a in matrix_rpy(r))
-    return rpy_matrix(rpy), tuple(a.value for a in rpy)  # type: ignore[arg-type, return-value]
+    roll, pitch, yaw = (snap_angle(Quantity(a)) for a in matrix_rpy(r))
+    return rpy_matrix((roll, pitch, yaw)), (roll.value, pitch.value, yaw.value)
 
 
 def joint_motion(kind: str, axis: Vec, q: float) -> Transform:
     """M(q): rotation by q about the unit ``axis`` (Rodrigues) or translation q·axis."""
     if kind == "prismatic":
-        return IDENTITY, tuple(_clean(q * a) for a in axis)  # type: ignore[return-value]
+        return IDENTITY, _vector(lambda i: _clean(q * axis[i]))
     c, s = cos_sin(snap_angle(Quantity(q)))
     x, y, z = axis
     k: Mat = ((0.0, -z, y), (z, 0.0, -x), (-y, x, 0.0))
-    return tuple(  # type: ignore[return-value]
-        tuple(
-            _clean((c if i == j else 0.0) + (1 - c) * axis[i] * axis[j] + s * k[i][j])
-            for j in range(3)
-        )
-        for i in range(3)
+    return _matrix(
+        lambda i, j: _clean((c if i == j else 0.0) + (1 - c) * axis[i] * axis[j] + s * k[i][j])
     ), ZERO3
 
 
@@ -230,6 +238,21 @@ class _Piece:
     source: str  # the link it came from
 
 
+def _constant(x: Scalar) -> float:
+    """The number ``x`` is; callers have refused runtime parameters there (a located error)."""
+    if isinstance(x, Parameter):
+        raise AssertionError(f"runtime parameter '{x.name}' where only numbers were accepted")
+    return float(x)
+
+
+def _constant_vector(v: Vector3) -> Vec:
+    return _constant(v[0]), _constant(v[1]), _constant(v[2])
+
+
+def _constant_matrix(m: Matrix3) -> Mat:
+    return _constant_vector(m[0]), _constant_vector(m[1]), _constant_vector(m[2])
+
+
 def _is_zero(inertial: Inertial | None) -> bool:
     if inertial is None:
         return True
@@ -247,7 +270,7 @@ def assemble(
     parameters: tuple[Parameter, ...] = (),
     source: str = "<robot>",
     options: Options | None = None,
-    frames: list[FrameRecord] = (),  # type: ignore[assignment]
+    frames: Sequence[FrameRecord] = (),
     frames_for_merged_links: bool = True,
 ) -> Robot | None:
     """The tree model of ``links`` and ``joints``; None (with errors in ``diag``) if invalid."""
@@ -451,8 +474,10 @@ def assemble(
         visited = [jname]
         while master in mimic_of and joint_by_name[master].type in MOVABLE:
             if master in visited:
+                mimic = joint_by_name[jname].mimic
+                assert mimic is not None  # jname is in mimic_of: it has a <mimic>
                 error(
-                    joint_by_name[jname].mimic.where,  # type: ignore[union-attr]
+                    mimic.where,
                     "mimic joints follow each other in a loop: " + " -> ".join([*visited, master]),
                 )
                 return None
@@ -509,29 +534,25 @@ def assemble(
             )
             return
         r, p = t
-        com = add(matvec(r, tuple(float(c) for c in inertial.com)), p)  # type: ignore[arg-type]
-        inertia_f = tuple(tuple(float(v) for v in row) for row in inertial.inertia)
-        rotated = matmul(matmul(r, inertia_f), transpose(r))  # type: ignore[arg-type]
-        pieces[target].append(_Piece(float(inertial.mass), com, rotated, lname))
+        com = add(matvec(r, _constant_vector(inertial.com)), p)
+        rotated = matmul(matmul(r, _constant_matrix(inertial.inertia)), transpose(r))
+        pieces[target].append(_Piece(_constant(inertial.mass), com, rotated, lname))
 
     for lname in order[1:]:
         joint = parent_joint[lname]
         parent_host = host[joint.parent]
-        origin: Transform = (rpy_matrix(joint.rpy), tuple(_clean(float(x)) for x in joint.xyz))  # type: ignore[assignment]
+        origin: Transform = (rpy_matrix(joint.rpy), _cleaned(joint.xyz))
         t_parent = placement[joint.parent]
         composed = compose(t_parent, origin)
         if joint.type in MOVABLE and joint.name not in held_value:
             norm = math.sqrt(sum(a * a for a in joint.axis))
-            axis = (
-                tuple(_clean(a / norm) for a in joint.axis)
-                if norm != 1.0
-                else tuple(_clean(a) for a in joint.axis)
-            )
+            axis = _unit(joint.axis) if norm != 1.0 else _cleaned(joint.axis)
             if t_parent == IDENTITY_TRANSFORM:
-                rotation, rpy = composed[0], tuple(snap_angle(a).value for a in joint.rpy)
+                roll, pitch, yaw = (snap_angle(a).value for a in joint.rpy)
+                rotation, rpy = composed[0], (roll, pitch, yaw)
             else:
                 rotation, rpy = canonical_rotation(composed[0])
-            frame = JointFrame(composed[1], rotation, axis, tuple(_clean(a) for a in rpy))  # type: ignore[arg-type]
+            frame = JointFrame(composed[1], rotation, axis, _cleaned(rpy))
             idx = len(new_links)
             index_of_joint[joint.name] = idx
             limits = joint.limits
@@ -571,8 +592,8 @@ def assemble(
             add_piece(parent_host, lname, composed)
             if len(pieces[parent_host]) > before and parent_host >= 0:
                 target = new_links[parent_host]["name"]
-                mass = default_value(pieces[parent_host][-1].mass)
-                merged_notes.append(f"'{lname}' ({mass:g} kg) into '{target}'")
+                merged = default_value(pieces[parent_host][-1].mass)
+                merged_notes.append(f"'{lname}' ({merged:g} kg) into '{target}'")
             if frames_for_merged_links:
                 frame_list.append(
                     Frame(lname, parent_host, composed[1], canonical_rotation(composed[0])[0])
@@ -617,9 +638,7 @@ def assemble(
             )
             continue
         frame_names.add(fr.name)
-        t = compose(
-            placement[fr.parent], (rpy_matrix(fr.rpy), tuple(_clean(float(x)) for x in fr.xyz))
-        )  # type: ignore[arg-type]
+        t = compose(placement[fr.parent], (rpy_matrix(fr.rpy), _cleaned(fr.xyz)))
         explicit.append(Frame(fr.name, host[fr.parent], t[1], canonical_rotation(t[0])[0]))
     if len(diag.errors) > errors_before:
         return None
@@ -674,35 +693,34 @@ def _has_parameter(piece: _Piece) -> bool:
 
 def _unit(axis: Vec) -> Vec:
     norm = math.sqrt(sum(a * a for a in axis))
-    return tuple(_clean(a / norm) for a in axis)  # type: ignore[return-value]
+    return _vector(lambda i: _clean(axis[i] / norm))
 
 
 def _combine(pieces: list[_Piece]) -> tuple[Scalar, Vector3, Matrix3]:
     """Mass, centre of mass and inertia about it of rigidly joined bodies (module docstring)."""
     if not pieces:
-        return 0.0, (0.0, 0.0, 0.0), ((0.0, 0.0, 0.0),) * 3  # type: ignore[return-value]
+        return 0.0, ZERO3, ((0.0, 0.0, 0.0), (0.0, 0.0, 0.0), (0.0, 0.0, 0.0))
     if len(pieces) == 1:
         p = pieces[0]
         return p.mass, p.com, p.inertia
-    masses = [float(p.mass) for p in pieces]
+    # more than one piece: assemble() refused runtime parameters in any of them
+    masses = [_constant(p.mass) for p in pieces]
     total = sum(masses)
-    coms = [tuple(float(c) for c in p.com) for p in pieces]
+    coms = [_constant_vector(p.com) for p in pieces]
+    c: Vec = ZERO3
     if total > 0:
-        c = tuple(
+        x, y, z = (
             sum(m * ck[i] for m, ck in zip(masses, coms, strict=True)) / total for i in range(3)
         )
-    else:
-        c = (0.0, 0.0, 0.0)
+        c = (x, y, z)
     inertia = [[0.0] * 3 for _ in range(3)]
     for m, ck, p in zip(masses, coms, pieces, strict=True):
         d = [ck[i] - c[i] for i in range(3)]
         dd = sum(x * x for x in d)
         for i in range(3):
             for j in range(3):
-                inertia[i][j] += float(p.inertia[i][j]) + m * (
+                inertia[i][j] += _constant(p.inertia[i][j]) + m * (
                     (dd if i == j else 0.0) - d[i] * d[j]
                 )
-    sym = tuple(
-        tuple(_clean(0.5 * (inertia[i][j] + inertia[j][i])) for j in range(3)) for i in range(3)
-    )
-    return total, tuple(_clean(x) for x in c), sym  # type: ignore[return-value]
+    sym = _matrix(lambda i, j: _clean(0.5 * (inertia[i][j] + inertia[j][i])))
+    return total, _cleaned(c), sym
