@@ -7,7 +7,8 @@ import pytest
 
 from dyngen.errors import InputError
 from dyngen.kinematics import rot_x
-from dyngen.load import parse_robot, principal_moments
+from dyngen.linalg import principal_moments
+from dyngen.load import parse_robot
 from dyngen.quantity import QuantityError, cos_sin, parse_quantity
 
 ONE_LINK = """name: arm

@@ -1,6 +1,6 @@
 """Front-end-neutral tree builder: links and joints as plain records → a :class:`Robot`.
 
-The URDF reader (:mod:`dyngen.urdf`) and the YAML frame form (:mod:`dyngen.load`) both
+The URDF reader (:mod:`dyngen.urdf`) and the YAML frame form (:mod:`dyngen.robot_yaml`) both
 produce :class:`LinkRecord` and :class:`JointRecord` lists and call :func:`assemble`, which
 
 1. checks the structure: duplicate link or joint names, unknown parent/child links, a link

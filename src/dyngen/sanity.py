@@ -30,6 +30,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Mapping
 from fractions import Fraction
+from typing import NamedTuple
 
 from .errors import Diagnostic
 from .model import Parameter, Robot, default_value
@@ -41,33 +42,58 @@ COM_SIZE_FACTOR = 2.0  # ‖c‖ > max(2 L, 1 m) is outside any plausible link
 COM_FLOOR = 1.0  # m
 DEGREE_STEP = 15  # multiples of 15° are the degree values tables use
 
-Where = Callable[[str], tuple[int, int]]
+
+class Location(NamedTuple):
+    """Where a value of the model is written: line and column, the key to show (None: the
+    model's key path, as in a robot YAML file; a URDF shows its element, ``joint/origin/xyz``)
+    and a subject to put before the message (``"joint 'j2': "``, where the key alone does not
+    say which element)."""
+
+    line: int
+    column: int
+    key: str | None = None
+    subject: str = ""
 
 
-def unit_warnings(
-    robot: Robot, locations: Mapping[str, tuple[int, int]] | Where
-) -> list[Diagnostic]:
-    """Warnings for likely unit mistakes in ``robot`` (see the module docstring).
+Where = Callable[[str], "tuple[int, int] | Location"]
+Locations = Mapping[str, "tuple[int, int] | Location"]
+
+
+def locate(robot: Robot, locations: Locations | Where, i: int, key: str) -> Location:
+    """The location of link ``i``'s ``key`` (``alpha``, ``origin.xyz[2]``, ``""`` for the link).
 
     ``locations`` maps a key path (``links[0].alpha``, ``links[2].com``,
-    ``links[1].origin.xyz[2]``) to its (line, column) in the file, or is a function doing
-    so; a path without a location falls back to its vector's (``links[1].origin.xyz``),
-    then to the link's own location.
+    ``links[1].origin.xyz[2]``) to its (line, column) in the file or to a :class:`Location`,
+    or is a function doing so; a path without a location falls back to its vector's
+    (``links[1].origin.xyz``), then to the link's (``links[1]``), then to
+    :attr:`~dyngen.model.Link.location`. The key shown is the location's own, else the
+    model's key path.
     """
     where = locations if callable(locations) else _lookup(locations)
+    path = f"links[{i}].{key}" if key else f"links[{i}]"
+    candidates = [path, path.rsplit("[", 1)[0]] if path.endswith("]") else [path]
+    if key:
+        candidates.append(f"links[{i}]")
+    for candidate in candidates:
+        try:
+            found = Location(*where(candidate))
+        except KeyError:
+            continue
+        return found if found.key is not None else found._replace(key=path)
+    line, column = robot.links[i].location
+    return Location(line, column, path)
+
+
+def unit_warnings(robot: Robot, locations: Locations | Where) -> list[Diagnostic]:
+    """Warnings for likely unit mistakes in ``robot`` (see the module docstring), located
+    by :func:`locate`."""
     found: list[Diagnostic] = []
 
     def warn(i: int, key: str, message: str) -> None:
-        path = f"links[{i}].{key}" if key else f"links[{i}]"
-        candidates = [path, path.rsplit("[", 1)[0]] if path.endswith("]") else [path]
-        line, column = robot.links[i].location
-        for candidate in candidates:
-            try:
-                line, column = where(candidate)
-                break
-            except KeyError:
-                continue
-        found.append(Diagnostic(robot.source, line, column, path, message, "warning"))
+        line, column, shown, subject = locate(robot, locations, i, key)
+        found.append(
+            Diagnostic(robot.source, line, column, shown or "", subject + message, "warning")
+        )
 
     size = robot_size(robot)
     for i, link in enumerate(robot.links):
@@ -111,8 +137,8 @@ def robot_size(robot: Robot) -> float:
     return total
 
 
-def _lookup(locations: Mapping[str, tuple[int, int]]) -> Where:
-    def where(path: str) -> tuple[int, int]:
+def _lookup(locations: Locations) -> Where:
+    def where(path: str) -> tuple[int, int] | Location:
         return locations[path]
 
     return where

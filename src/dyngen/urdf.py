@@ -38,9 +38,10 @@ from .assemble import (
     transpose,
 )
 from .errors import Collector, InputError
-from .load import LoadResult, inertia_problems, is_c_identifier
+from .load import LoadResult, is_c_identifier
 from .model import Limits
 from .quantity import Quantity, QuantityError, parse_quantity
+from .validation import inertia_problems, mass_problem
 
 MAX_URDF_BYTES = 16 << 20  # vendors' files with inline visuals run to a few MB
 MAX_ELEMENTS = 200_000
@@ -274,8 +275,9 @@ class _Reader:
         mass_el = self.one(block, "mass", required=True)
         inertia_el = self.one(block, "inertia", required=True)
         mass = None if mass_el is None else self.number(mass_el, "value", what="a mass in kg")
-        if mass is not None and mass < 0:
-            self.error(mass_el, "value", f"link '{link}': mass is {mass:g} kg; it must be >= 0")  # type: ignore[arg-type]
+        problem = None if mass is None else mass_problem(mass)
+        if problem:
+            self.error(mass_el, "value", f"link '{link}': {problem}")  # type: ignore[arg-type]
             mass = None
         elements = {}
         if inertia_el is not None:
