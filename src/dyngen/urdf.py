@@ -39,9 +39,9 @@ from .assemble import (
 )
 from .errors import Collector, InputError
 from .load import LoadResult, is_c_identifier
-from .model import Limits
+from .model import Limits, Robot
 from .quantity import Quantity, QuantityError, parse_quantity
-from .validation import inertia_problems, mass_problem
+from .validation import Location, inertia_problems, mass_problem, validate
 
 MAX_URDF_BYTES = 16 << 20  # vendors' files with inline visuals run to a few MB
 MAX_ELEMENTS = 200_000
@@ -164,6 +164,41 @@ def parse_xml(data: bytes, diag: Collector) -> Element | None:
 class _Reader:
     def __init__(self, diag: Collector):
         self.diag = diag
+        # the elements model values come from, by link or joint name (first given), for
+        # the warnings :func:`dyngen.validation.validate` makes on the assembled model
+        self.link_elements: dict[str, Element] = {}
+        self.inertial_origins: dict[str, Element] = {}  # link → <inertial><origin>
+        self.joint_elements: dict[str, Element] = {}
+        self.joint_origins: dict[str, Element] = {}  # joint → <origin>
+
+    def model_locations(self, robot: Robot) -> dict[str, Location]:
+        """The model's key paths (``links[i].origin.xyz``, ``links[i].com``, ``links[i]``)
+        → the URDF elements that give them, each message naming its link or joint: link i
+        is the child link of the movable joint ``robot.links[i].joint_name``."""
+        out: dict[str, Location] = {}
+        for i, link in enumerate(robot.links):
+            body = f"link '{link.name}': "
+            joint_subject = f"joint '{link.joint_name}': "
+            link_el = self.link_elements.get(link.name)
+            if link_el is not None:
+                out[f"links[{i}]"] = Location(link_el.line, link_el.column, link_el.path, body)
+            joint_el = self.joint_elements.get(link.joint_name)
+            origin_el = self.joint_origins.get(link.joint_name)
+            for key in ("xyz", "rpy"):
+                if origin_el is not None:
+                    out[f"links[{i}].origin.{key}"] = Location(
+                        origin_el.line, origin_el.column, f"{origin_el.path}/{key}", joint_subject
+                    )
+                elif joint_el is not None:
+                    out[f"links[{i}].origin.{key}"] = Location(
+                        joint_el.line, joint_el.column, joint_el.path, joint_subject
+                    )
+            com_el = self.inertial_origins.get(link.name)
+            if com_el is not None:
+                out[f"links[{i}].com"] = Location(
+                    com_el.line, com_el.column, f"{com_el.path}/xyz", body
+                )
+        return out
 
     def error(self, el: Element, key: str, message: str) -> None:
         self.diag.error(el.line, el.column, f"{el.path}/{key}" if key else el.path, message)
@@ -259,6 +294,8 @@ class _Reader:
 
     def link(self, el: Element) -> LinkRecord | None:
         name = self.name(el)
+        if name is not None:
+            self.link_elements.setdefault(name, el)
         inertial = None
         block = self.one(el, "inertial")
         ok = name is not None
@@ -272,6 +309,8 @@ class _Reader:
 
     def inertial(self, block: Element, link: str) -> Inertial | None:
         origin = self.origin(block)
+        for origin_el in block.find("origin")[:1]:  # one() has reported a second
+            self.inertial_origins.setdefault(link, origin_el)
         mass_el = self.one(block, "mass", required=True)
         inertia_el = self.one(block, "inertia", required=True)
         mass = None if mass_el is None else self.number(mass_el, "value", what="a mass in kg")
@@ -318,6 +357,10 @@ class _Reader:
         name = self.name(el)
         kind = self.attr(el, "type")
         fields: dict[str, Where] = {"type": self.at(el, "type")}
+        if name is not None:
+            self.joint_elements.setdefault(name, el)
+            for origin_el in el.find("origin")[:1]:  # origin() reports a second
+                self.joint_origins.setdefault(name, origin_el)
         links = {}
         for role in ("parent", "child"):
             sub = self.one(el, role, required=True)
@@ -368,8 +411,11 @@ class _Reader:
         )
 
 
-def robot_records(data: bytes, diag: Collector, fallback_name: str | None = None):
-    """(name, links, joints) of a URDF document; None where invalid (problems in ``diag``)."""
+def robot_records(
+    data: bytes, diag: Collector, fallback_name: str | None = None, reader: _Reader | None = None
+):
+    """(name, links, joints) of a URDF document; None where invalid (problems in ``diag``).
+    ``reader`` (a new one by default) keeps where each link and joint was read."""
     if len(data) > MAX_URDF_BYTES:
         diag.error(
             1, 1, "", f"file is {len(data)} bytes; URDF files are limited to {MAX_URDF_BYTES}"
@@ -388,7 +434,7 @@ def robot_records(data: bytes, diag: Collector, fallback_name: str | None = None
             f"the root element is <{root.tag}>; a URDF's is <robot>",
         )
         return None
-    reader = _Reader(diag)
+    reader = reader or _Reader(diag)
     name = root.attrs.get("name", "")
     if not (is_c_identifier(name) and not keyword.iskeyword(name) and len(name) <= 40):
         if fallback_name is not None:
@@ -438,11 +484,13 @@ def parse_urdf(
     diag = Collector(file)
     if isinstance(data, str):
         data = data.encode()
-    records = robot_records(data, diag, fallback_name)
+    reader = _Reader(diag)
+    records = robot_records(data, diag, fallback_name, reader)
     robot = None
     if records is not None:
         name, links, joints = records
         robot = assemble(name, links, joints, diag, source=file, options=options, frames=frames)
     if diag.errors or robot is None:
         raise InputError(sorted(diag.errors) + sorted(diag.warnings))
+    diag.items.extend(validate(robot, reader.model_locations(robot)))
     return LoadResult(robot, sorted(diag.warnings))
