@@ -53,5 +53,5 @@ def parse_robot(
     robot = reader.robot(root, file)
     if diag.errors or robot is None:
         raise InputError(sorted(diag.errors) + sorted(diag.warnings))
-    diag.items.extend(validate(robot, reader.model_locations(robot)))
+    diag.items.extend(validate(robot, reader.model_locations(robot), reader.joint_records))
     return LoadResult(robot, sorted(diag.warnings))

@@ -161,6 +161,7 @@ class RobotReader(YamlReader):
         self.parameter_nodes: dict[str, yaml.Node] = {}
         self.used_parameters: set[str] = set()
         self.entry_of_link: dict[str, str] = {}  # joint-frame form: a link's name → "links[j]"
+        self.joint_records: list[JointRecord] = []  # joint-frame form: the joints as written
 
     def scalar(self, node: yaml.Node, path: str, what: str) -> Scalar | None:
         """A number, or the name of a declared parameter."""
@@ -891,6 +892,7 @@ class RobotReader(YamlReader):
         if len(joint_records) < len(links_node.value):
             return None  # an entry without joint type or names: structure checks would mislead
         options = Options(tip, lock, tip_where, lock_where)
+        self.joint_records = joint_records
         robot = assemble(  # with a bad name or gravity too, for its structure checks
             name or "",
             link_records,
@@ -953,6 +955,11 @@ class RobotReader(YamlReader):
             if "origin" in entries
             else ZERO_ORIGIN
         )
+        for key in ("xyz", "rpy"):
+            for k in range(3):
+                component = f"{path}.origin.{key}[{k}]"
+                if component in self.locations:
+                    fields[f"origin.{key}[{k}]"] = (*self.locations[component], component)
         axis: tuple[float, float, float] | None = (0.0, 0.0, 1.0)
         if "axis" in entries:
             values = self.numbers(

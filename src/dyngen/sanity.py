@@ -28,7 +28,7 @@ Runtime parameters are checked at their default values.
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Collection, Mapping
 from fractions import Fraction
 from typing import NamedTuple
 
@@ -41,6 +41,7 @@ MAX_LENGTH = 5.0  # m: above any industrial arm's single link offset (largest re
 COM_SIZE_FACTOR = 2.0  # ‖c‖ > max(2 L, 1 m) is outside any plausible link
 COM_FLOOR = 1.0  # m
 DEGREE_STEP = 15  # multiples of 15° are the degree values tables use
+_ANGLE_KEYS = frozenset(["alpha", "theta", *(f"origin.rpy[{k}]" for k in range(3))])
 
 
 class Location(NamedTuple):
@@ -84,9 +85,14 @@ def locate(robot: Robot, locations: Locations | Where, i: int, key: str) -> Loca
     return Location(line, column, path)
 
 
-def unit_warnings(robot: Robot, locations: Locations | Where) -> list[Diagnostic]:
+def unit_warnings(
+    robot: Robot, locations: Locations | Where, written_geometry: Collection[int] = ()
+) -> list[Diagnostic]:
     """Warnings for likely unit mistakes in ``robot`` (see the module docstring), located
-    by :func:`locate`."""
+    by :func:`locate`. The links in ``written_geometry`` have joint placements composed
+    from several joints of the file (fixed joints merged away): their angles and lengths
+    are left to the caller, who checks the joints as written
+    (:func:`dyngen.validation.written_joint_warnings`)."""
     found: list[Diagnostic] = []
 
     def warn(i: int, key: str, message: str) -> None:
@@ -97,19 +103,11 @@ def unit_warnings(robot: Robot, locations: Locations | Where) -> list[Diagnostic
 
     size = robot_size(robot)
     for i, link in enumerate(robot.links):
-        for key, value in _angles(link):
-            message = _angle_problem(value)
+        geometry = [] if i in written_geometry else [*_angles(link), *_lengths(link)]
+        for key, value in geometry:
+            message = angle_problem(value) if key in _ANGLE_KEYS else length_problem(value)
             if message:
                 warn(i, key, message)
-        for key, value in _lengths(link):
-            x = _number(value)
-            if x is not None and abs(x) > MAX_LENGTH:
-                warn(
-                    i,
-                    key,
-                    f"{x:g} m is longer than any robot link ({MAX_LENGTH:g} m; the largest "
-                    f"industrial arms reach about 4 m); if it is in millimetres, write {x / 1000:g}",
-                )
         com = [_number(c) for c in link.com]
         if all(c is not None for c in com):
             norm = math.sqrt(sum(float(c) ** 2 for c in com if c is not None))
@@ -164,8 +162,19 @@ def _lengths(link):
     return [(f"origin.xyz[{k}]", v) for k, v in enumerate(link.frame.translation)]
 
 
-def _angle_problem(value) -> str | None:
-    """The message for an angle beyond a full turn, or None."""
+def length_problem(value) -> str | None:
+    """The message for a length beyond :data:`MAX_LENGTH` (likely millimetres), or None."""
+    x = _number(value)
+    if x is None or abs(x) <= MAX_LENGTH:
+        return None
+    return (
+        f"{x:g} m is longer than any robot link ({MAX_LENGTH:g} m; the largest "
+        f"industrial arms reach about 4 m); if it is in millimetres, write {x / 1000:g}"
+    )
+
+
+def angle_problem(value) -> str | None:
+    """The message for an angle beyond a full turn (likely degrees), or None."""
     x = _number(value)
     if x is None or abs(x) <= FULL_TURN + ANGLE_TOLERANCE:
         return None

@@ -368,6 +368,9 @@ class _Reader:
                 links[role] = self.name(sub, "link")
                 fields[role] = self.at(sub, "link")
         origin = self.origin(el)
+        for origin_el in el.find("origin")[:1]:
+            fields["origin.xyz"] = self.at(origin_el, "xyz")
+            fields["origin.rpy"] = self.at(origin_el, "rpy")
         axis_el = self.one(el, "axis")
         axis = (1.0, 0.0, 0.0)  # URDF's default
         if axis_el is not None:
@@ -492,5 +495,5 @@ def parse_urdf(
         robot = assemble(name, links, joints, diag, source=file, options=options, frames=frames)
     if diag.errors or robot is None:
         raise InputError(sorted(diag.errors) + sorted(diag.warnings))
-    diag.items.extend(validate(robot, reader.model_locations(robot)))
+    diag.items.extend(validate(robot, reader.model_locations(robot), joints, name_joints=True))
     return LoadResult(robot, sorted(diag.warnings))

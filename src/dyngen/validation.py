@@ -24,10 +24,12 @@ from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
 
+from .assemble import JointRecord
 from .errors import Diagnostic
 from .linalg import inertia_defects, principal_moments
 from .model import Link, Robot, Scalar, default_value
-from .sanity import Location, locate, unit_warnings
+from .quantity import snap_angle
+from .sanity import Location, angle_problem, length_problem, locate, unit_warnings
 
 __all__ = [
     "Location",
@@ -35,6 +37,7 @@ __all__ = [
     "mass_problem",
     "massless_warnings",
     "validate",
+    "written_joint_warnings",
 ]
 
 Locations = Mapping[str, tuple[int, int] | Location]
@@ -67,13 +70,67 @@ def inertia_problems(m: Sequence[Sequence[Scalar]]) -> tuple[str | None, str | N
     return None, None
 
 
-def validate(robot: Robot, locations: Locations) -> list[Diagnostic]:
+def validate(
+    robot: Robot,
+    locations: Locations,
+    joints: Sequence[JointRecord] = (),
+    name_joints: bool = False,
+) -> list[Diagnostic]:
     """Warnings about a loaded model (module docstring): degrees of freedom without
     dynamics, then likely unit mistakes. ``locations`` maps key paths to (line, column) or
     to a :class:`Location` that also gives the key and element to show; a path without a
     location falls back to its vector's, then to the link's (``links[i]``, then
-    :attr:`Link.location`)."""
-    return massless_warnings(robot, locations) + unit_warnings(robot, locations)
+    :attr:`Link.location`).
+
+    ``joints`` are a tree's joints as written (:mod:`dyngen.assemble`'s records): where
+    the model no longer has a joint's placement as written (a fixed or held joint merged
+    away, or a joint whose origin was composed with one), the angles and lengths are
+    checked on the record instead (:func:`written_joint_warnings`; ``name_joints``
+    puts "joint 'NAME': " before those messages).
+    """
+    composed = composed_links(robot, joints)
+    covered = {robot.links[i].joint_name for i in range(len(robot.links)) if i not in composed}
+    return (
+        massless_warnings(robot, locations)
+        + unit_warnings(robot, locations, composed)
+        + written_joint_warnings(robot, [j for j in joints if j.name not in covered], name_joints)
+    )
+
+
+def composed_links(robot: Robot, joints: Sequence[JointRecord]) -> set[int]:
+    """The links whose joint frame differs from their joint's record: origins composed
+    across fixed or held joints (rpy then recomputed from the rotation, within ±π)."""
+    by_name = {j.name: j for j in joints}
+    out = set()
+    for i, link in enumerate(robot.links):
+        record = by_name.get(link.joint_name)
+        if link.frame is None or record is None:
+            continue
+        xyz = tuple(float(x) + 0.0 for x in record.xyz)
+        rpy = tuple(snap_angle(a).value + 0.0 for a in record.rpy)
+        if link.frame.translation != xyz or link.frame.rpy != rpy:
+            out.add(i)
+    return out
+
+
+def written_joint_warnings(
+    robot: Robot, joints: Sequence[JointRecord], name_joints: bool = False
+) -> list[Diagnostic]:
+    """:mod:`dyngen.sanity`'s angle and length checks on joints as written, located by
+    their records' ``fields`` (``origin.xyz[k]``, else ``origin.xyz``, else the joint)."""
+    found = []
+    for joint in joints:
+        subject = f"joint '{joint.name}': " if name_joints else ""
+        problems = [("xyz", k, length_problem(x)) for k, x in enumerate(joint.xyz)]
+        problems += [("rpy", k, angle_problem(a)) for k, a in enumerate(joint.rpy)]
+        for key, k, message in problems:
+            if message is None:
+                continue
+            line, column, path = joint.fields.get(
+                f"origin.{key}[{k}]", joint.fields.get(f"origin.{key}", joint.where)
+            )
+            found.append(Diagnostic(robot.source, line, column, path, subject + message, "warning"))
+    return found
 
 
 def massless_warnings(robot: Robot, locations: Locations) -> list[Diagnostic]:
