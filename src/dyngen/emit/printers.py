@@ -188,7 +188,7 @@ class UfuncPrinter:
     """
 
     def kernel(self, program: Program) -> Kernel:
-        statements = program.statements
+        statements = _negate_in_producers(program.statements)
         # output rows: a program with several output arrays stacks them in store order
         offsets: dict[str, int] = {}
         for store in program.stores:
@@ -234,6 +234,7 @@ class UfuncPrinter:
 
         def emit(t: Op, dest, dying: list[int]) -> str:
             """Emit the ufunc calls of ``t``; ``dest()`` names where its value goes."""
+            t = _absorb_negation(t)
             args, scratch = [], []
             for a in t.args:
                 a = _unwrap(a)
@@ -303,6 +304,61 @@ class UfuncPrinter:
                 for temp in dying:
                     release(names[temp])
         return Kernel(tuple(lines), count[0], tuple(constants), tuple(literals))
+
+
+def _negate_in_producers(statements: tuple[Assign | Store, ...]) -> list[Assign | Store]:
+    """``t = a − b; y = −t`` as ``t = b − a; y = t`` where ``t`` has no other reader (likewise
+    for a product with a literal factor, see :func:`_absorb_negation`): the negation costs no
+    ufunc call, and ``t`` can then be computed in its output row (a C-only concern does not
+    arise: the C printer does not read this)."""
+    uses: dict[int, int] = {}
+    for s in statements:
+        for t in _temps(s.term, []):
+            uses[t] = uses.get(t, 0) + 1
+    negated: set[int] = set()  # temps read only by one store of their negation
+    for s in statements:
+        term = _unwrap(s.term)
+        if isinstance(s, Store) and isinstance(term, Op) and term.op == NEG:
+            inner = _unwrap(term.args[0])
+            if isinstance(inner, Temp) and uses[inner.index] == 1:
+                negated.add(inner.index)
+    out: list[Assign | Store] = []
+    for s in statements:
+        if isinstance(s, Assign) and s.temp in negated:
+            term = _unwrap(s.term)
+            folded = _absorb_negation(Op(NEG, (term,))) if isinstance(term, Op) else None
+            if folded is None or folded.op == NEG:
+                negated.discard(s.temp)  # nothing to fold into: keep the negation
+            else:
+                s = Assign(s.temp, folded)
+        elif isinstance(s, Store):
+            term = _unwrap(s.term)
+            if isinstance(term, Op) and term.op == NEG:
+                inner = _unwrap(term.args[0])
+                if isinstance(inner, Temp) and inner.index in negated:
+                    s = Store(s.array, s.index, inner)
+        out.append(s)
+    return out
+
+
+def _absorb_negation(t: Op) -> Op:
+    """−(a − b) as b − a and −(k·b), −(b·k) with a literal k as (−k)·b, b·(−k): one ufunc
+    call instead of two, and bit for bit the same value (round-to-nearest is symmetric; only
+    the sign of an exact zero, −(a − a) = −0 against a − a = +0, can differ)."""
+    if t.op != NEG:
+        return t
+    inner = _unwrap(t.args[0])
+    if not isinstance(inner, Op):
+        return t
+    if inner.op == SUB:
+        return Op(SUB, (inner.args[1], inner.args[0]))
+    if inner.op == MUL:
+        a, b = (_unwrap(x) for x in inner.args)
+        if isinstance(a, Literal):
+            return Op(MUL, (Literal(-a.value), b))
+        if isinstance(b, Literal):
+            return Op(MUL, (a, Literal(-b.value)))
+    return t
 
 
 def _unwrap(t: Term) -> Term:
