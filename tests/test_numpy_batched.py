@@ -9,10 +9,11 @@ scale, whatever the leading shape, broadcasting, chunking or backend.
 from __future__ import annotations
 
 import inspect
+import warnings
 
 import numpy as np
 import pytest
-from conftest import ROBOTS, load_module, optional_module, run_generate
+from conftest import ROBOTS, assert_close, build, load_module, optional_module, run_generate
 
 from dyngen.load import load_robot
 from dyngen.reference import random_robot_yaml
@@ -190,6 +191,117 @@ def test_nan_propagates(bundled):
         assert np.all(np.isfinite(batch[others])), name
         assert_equal_to_loop(batch[others], loop(function, [a[others] for a in args], (19,)), name)
     assert nan_seen
+
+
+# --- Infinite and NaN inputs, against the C code -----------------------------------------
+
+C_FUNCTIONS = {  # name -> inputs, for the functions CDynamics wraps
+    "mass_matrix": ("q",),
+    "coriolis_matrix": ("q", "qd"),
+    "coriolis_vector": ("q", "qd"),
+    "gravity": ("q",),
+    "bias_torques": ("q", "qd"),
+    "friction": ("qd",),
+    "inverse_dynamics": ("q", "qd", "qdd"),
+    "forward_dynamics": ("q", "qd", "tau"),
+    "kinetic_energy": ("q", "qd"),
+    "potential_energy": ("q",),
+}
+
+
+def assert_same_as_c(got, c, what):
+    """NaN exactly where C has NaN; the other elements equal to C's (inf included) to 1e-12."""
+    got, c = np.asarray(got, dtype=float), np.asarray(c, dtype=float)
+    assert np.array_equal(np.isnan(got), np.isnan(c)), (
+        f"{what}: NaN at {np.isnan(got)}, C {np.isnan(c)}"
+    )
+    ok = ~np.isnan(c)
+    assert np.array_equal(got[ok & np.isinf(c)], c[ok & np.isinf(c)]), what
+    finite = ok & np.isfinite(c)
+    if finite.any():
+        assert_close(got[finite], c[finite], 1e-12, what)
+
+
+@pytest.fixture(scope="module")
+def puma_c(tmp_path_factory):
+    """The PUMA 560 (friction, motors) as compiled C and as the NumPy module."""
+    return build(ROBOTS[[p.stem for p in ROBOTS].index("puma560")], tmp_path_factory.mktemp("puma"))
+
+
+@pytest.mark.parametrize("bad", [np.inf, -np.inf, np.nan])
+@pytest.mark.parametrize("where", ["q", "qd"])
+def test_non_finite_states_as_c(puma_c, bad, where):
+    """sin(±inf) is NaN, NaN propagates: a single call (math raised ValueError on inf) and the
+    state in a batch give what the C code gives, without exception or warning, and the
+    batch's other states stay as their single calls."""
+    c, module = puma_c
+    rng = np.random.default_rng(11)
+    for name, inputs in C_FUNCTIONS.items():
+        if where not in inputs:
+            continue
+        single_fn, c_fn = getattr(module, name), getattr(c, name)
+        args = states(rng, module, inputs, (20,))
+        args[inputs.index(where)][3, 1] = bad
+        state = [a[3] for a in args]
+        with warnings.catch_warnings():
+            warnings.simplefilter("error")
+            single = single_fn(*state)
+            batch = single_fn(*args)
+            short = single_fn(*[a[:5] for a in args])  # under _LOOP_BELOW: the loop path
+        expected = c_fn(*state)
+        what = f"{name}, {where}[1] = {bad}"
+        assert_same_as_c(single, expected, f"{what}, single call")
+        assert_same_as_c(batch[3], expected, f"{what}, in a batch")
+        assert_same_as_c(short[3], expected, f"{what}, in a short batch")
+        others = np.delete(np.arange(20), 3)
+        assert np.all(np.isfinite(batch[others])), what
+
+
+COULOMB_ONLY = """\
+name: coulomb2r
+convention: standard
+gravity: [0, -9.81, 0]
+links:
+  - joint: revolute
+    a: 1.0
+    mass: 5.0
+    com: [-0.5, 0, 0]
+    inertia: {ixx: 0.01, iyy: 0.42, izz: 0.42, ixy: 0, ixz: 0, iyz: 0}
+    friction: {viscous: 0, coulomb: [0.5, 0.3]}
+  - joint: revolute
+    a: 0.8
+    mass: 3.0
+    com: [-0.4, 0, 0]
+    inertia: {ixx: 0.01, iyy: 0.16, izz: 0.16, ixy: 0, ixz: 0, iyz: 0}
+    friction: {viscous: 0.2, coulomb: [0.4, 0.4]}
+"""
+
+
+def test_coulomb_sign_of_nan_as_c_on_every_target(tmp_path):
+    """sign(NaN) in the Coulomb term is C's 0 for NumPy (single and batch), JAX and CasADi
+    alike (jax.numpy.sign and casadi.sign give NaN): with no viscous friction, a NaN velocity
+    gives zero friction on that joint, as in C; with one, NaN."""
+    path = tmp_path / "coulomb2r.yaml"
+    path.write_text(COULOMB_ONLY)
+    c, module = build(path, tmp_path)
+    for qd in ([np.nan, 0.7], [-0.3, np.nan], [np.nan, np.nan], [0.0, -1.5]):
+        qd = np.array(qd)
+        expected = c.friction(qd)
+        assert_same_as_c(module.friction(qd), expected, f"single {qd}")
+        assert_same_as_c(module.friction(np.tile(qd, (20, 1)))[7], expected, f"batch {qd}")
+        if np.isnan(qd[0]):
+            assert expected[0] == 0.0  # the case this test is about: C's sign(NaN) = 0
+    qd = np.array([np.nan, 0.7])
+    expected = c.friction(qd)
+    jax = optional_module("jax", "jax")
+    jax.config.update("jax_enable_x64", True)
+    assert_same_as_c(jax.jit(module.friction)(jax.numpy.asarray(qd)), expected, "jax")
+    grad = jax.grad(lambda v: module.friction(v)[0])(jax.numpy.asarray([0.4, 0.7]))
+    assert np.array_equal(np.asarray(grad), [0.0, 0.0])  # Coulomb only: piecewise constant
+    casadi = optional_module("casadi", "casadi")
+    x = casadi.SX.sym("qd", 2)
+    friction = casadi.Function("f", [x], [module.friction(x)])
+    assert_same_as_c(np.array(friction(qd)).ravel(), expected, "casadi")
 
 
 # --- JAX and CasADi -------------------------------------------------------------------
