@@ -23,6 +23,13 @@ Values are checked first: dyngen's and Pinocchio's results agree; the regressor 
 Y π = τ against dyngen's own τ, since Pinocchio orders its parameters differently and has
 no motor or friction columns.
 
+Where the batch time goes: NumPy's floor. The batch kernel is one ufunc call per operation
+on rows of states (plus one np.sin and one np.cos call over all angles), so per state it
+costs at least ``ufunc calls × t_op + 2 angles × t_trig``: the columns "floor" and "trig"
+give that bound, with t_op (a two-row np.multiply into a third) and t_trig (np.sin on the
+angle block) measured in the same run on rows as long as the batch. What the kernel adds
+on top is Python's cost per ufunc call, copies and the output's first touch.
+
 Functions, dyngen / Pinocchio:
   mass_matrix        crba (upper triangle; not symmetrised when timed)
   inverse_dynamics   rnea (+ joint friction, added after it, for robots that have it: not timed)
@@ -85,6 +92,34 @@ def per_call(function, states: list[tuple], calls: int) -> float:
     return (time.thread_time() - start) / calls * 1e6
 
 
+def element_costs(q: np.ndarray, repeat: int) -> tuple[float, float]:
+    """(t_op, t_trig) in µs per element: np.multiply of two rows of len(q) states into a
+    third, and np.sin of the (joints, states) block of angles, as the kernel calls them."""
+    rows = np.ascontiguousarray(q.T)
+    a, b = rows[0].copy(), rows[1].copy()
+    c = np.empty_like(a)
+    trig = np.empty_like(rows)
+    op, sine = [], []
+    for _ in range(repeat):
+        start = time.thread_time()
+        for _ in range(200):
+            np.multiply(a, b, c)
+        op.append((time.thread_time() - start) / (200 * a.size) * 1e6)
+        start = time.thread_time()
+        for _ in range(5):
+            np.sin(rows, trig)
+        sine.append((time.thread_time() - start) / (5 * rows.size) * 1e6)
+    return statistics.median(op), statistics.median(sine)
+
+
+def kernel_calls(source: str, name: str) -> int:
+    """Elementwise ufunc calls in the generated ``_<name>_kernel`` (arithmetic, sign and
+    copies; the one sine-and-cosine call apart): read from the module's source."""
+    body = source.split(f"\ndef _{name}_kernel(", 1)[1].split("\n\n\n", 1)[0]
+    calls = ("add(", "sub(", "mul(", "div(", "neg(", "copyto(")
+    return sum(line.strip().startswith(calls) for line in body.splitlines())
+
+
 def check_values(robot, dg, pin_calls, states) -> float:
     """Largest difference between dyngen and Pinocchio over the states, relative to scale."""
     worst = 0.0
@@ -115,10 +150,12 @@ def measure(path: Path, states: int, repeat: int, seed: int = 1) -> dict:
     calls = pinocchio_calls(pin, model, data)
     with tempfile.TemporaryDirectory() as tmp:
         dg = pm.load_numpy_module(path, Path(tmp), robot.name)
+        source = Path(dg.__file__).read_text()
     q, qd, qdd = pm.random_states(robot.dof, states, seed)
     arrays = {"q": q, "qd": qd, "qdd": qdd}
     singles = [tuple(a[k] for a in (q, qd, qdd)) for k in range(256)]
     error = check_values(robot, dg, calls, singles[:32])
+    t_op, t_trig = element_costs(q, repeat)
     rows = {}
     for name, (pin_name, inputs) in FUNCTIONS.items():
         function = getattr(dg, name)
@@ -133,7 +170,11 @@ def measure(path: Path, states: int, repeat: int, seed: int = 1) -> dict:
             batch.append((time.thread_time() - start) / states * 1e6)
             pinocchio.append(per_call(calls[name], one, 5000))
             single.append(per_call(function, one, single_calls))
+        ops, angles = kernel_calls(source, name), getattr(dg, "_" + name.upper()).angles
         rows[name] = {
+            "operations": ops,
+            "trig_us": 2 * angles * t_trig,
+            "floor_us": ops * t_op + 2 * angles * t_trig,
             "pinocchio": pin_name,
             "pin_us": statistics.median(pinocchio),
             "single_us": statistics.median(single),
@@ -144,6 +185,8 @@ def measure(path: Path, states: int, repeat: int, seed: int = 1) -> dict:
         "dof": robot.dof,
         "error": error,
         "rows": rows,
+        "t_op_ns": t_op * 1e3,
+        "t_trig_ns": t_trig * 1e3,
         "pin_version": pin.__version__,
     }
 
@@ -165,10 +208,15 @@ def markdown(results: list[dict], states: int, repeat: int, load: tuple[float, f
         f"the batch: ≤ {TARGET}",
         "- largest difference from Pinocchio over 32 states, relative to scale: "
         + ", ".join(f"{r['robot']} {r['error']:.1e}" for r in results),
+        "- floor = NumPy's lower bound for the batch, µs per state: ufunc calls × t_op + "
+        "2 angles × t_trig, both measured in this run on rows of the batch's length "
+        "(t_op, t_trig: "
+        + ", ".join(f"{r['robot']} {r['t_op_ns']:.2f} ns, {r['t_trig_ns']:.1f} ns" for r in results)
+        + "); trig = its sine and cosine part",
         "",
         "| robot | function | Pinocchio | µs Pinocchio | µs dyngen single | ratio | "
-        "µs/state dyngen batch | ratio | ≤ 0.2 |",
-        "|---|---|---|---:|---:|---:|---:|---:|:-:|",
+        "µs/state dyngen batch | ratio | ≤ 0.2 | ufunc calls | floor | trig |",
+        "|---|---|---|---:|---:|---:|---:|---:|:-:|---:|---:|---:|",
     ]
     for r in results:
         for name, row in r["rows"].items():
@@ -177,7 +225,8 @@ def markdown(results: list[dict], states: int, repeat: int, load: tuple[float, f
             lines.append(
                 f"| {r['robot']} | {name} | {row['pinocchio']} | {row['pin_us']:.2f} | "
                 f"{row['single_us']:.2f} | {ratio_single:.1f} | {row['batch_us']:.3f} | "
-                f"{ratio_batch:.2f} | {'yes' if ratio_batch <= TARGET else 'no'} |"
+                f"{ratio_batch:.2f} | {'yes' if ratio_batch <= TARGET else 'no'} | "
+                f"{row['operations']} | {row['floor_us']:.3f} | {row['trig_us']:.3f} |"
             )
     return "\n".join(lines) + "\n"
 

@@ -206,6 +206,7 @@ C_FUNCTIONS = {  # name -> inputs, for the functions CDynamics wraps
     "forward_dynamics": ("q", "qd", "tau"),
     "kinetic_energy": ("q", "qd"),
     "potential_energy": ("q",),
+    "regressor": ("q", "qd", "qdd"),
 }
 
 
@@ -240,6 +241,8 @@ def test_non_finite_states_as_c(puma_c, bad, where):
         if where not in inputs:
             continue
         single_fn, c_fn = getattr(module, name), getattr(c, name)
+        if name == "regressor":
+            c_fn = lambda *x: c.regressor(*x, len(module.PARAMETERS))  # noqa: E731
         args = states(rng, module, inputs, (20,))
         args[inputs.index(where)][3, 1] = bad
         state = [a[3] for a in args]
