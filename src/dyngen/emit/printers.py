@@ -184,7 +184,8 @@ class UfuncPrinter:
     the order that keeps few temporaries live): an a·b ± c becomes a multiply into the
     destination and an add in place. The C-only rewrite p·1 ± q is printed as p ± q (both
     round the same). A temporary stored into exactly one output element (the first, if
-    several) is computed in that output row directly, without a copy.
+    several) is computed in that output row directly, without a copy. A negation is folded
+    into its operand where that rounds the same (:func:`_negate_in_producers`).
     """
 
     def kernel(self, program: Program) -> Kernel:
