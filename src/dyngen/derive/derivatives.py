@@ -19,7 +19,10 @@ from collections.abc import Sequence
 
 from ..expr import Expr, ExprGraph, ancestors, derivative, substitute
 from . import Dynamics
-from .common import SingularMassMatrix, factorise, solve_factorised
+from ..kinematics import joint_chain, joint_motion
+from .common import Reduction, SingularMassMatrix, factorise, solve_factorised
+from .grouping import grouped_bodies
+from .rnea_derivatives import rnea_derivatives
 
 Matrix = tuple[tuple[Expr, ...], ...]
 
@@ -32,7 +35,39 @@ def _jacobian(outputs: Sequence[Expr], wrt: Sequence[Expr], graph: ExprGraph) ->
     return tuple(tuple(columns[c][r] for c in range(len(wrt))) for r in range(len(outputs)))
 
 
+def analytic_derivatives(
+    dynamics: Dynamics, qdd: Sequence[Expr] | None = None
+) -> tuple[Matrix, Matrix]:
+    """(∂τ/∂q, ∂τ/∂q̇) by the recursion of :mod:`.rnea_derivatives`, at q̈ = ``qdd`` (the
+    coordinates' accelerations; default the symbols q̈), friction's ∂τ_f/∂q̇ on the diagonal."""
+    robot, sym, graph = dynamics.robot, dynamics.symbols, dynamics.graph
+    gravity = sym.vector(robot.gravity)
+    bodies = grouped_bodies(joint_chain(robot, sym), gravity)
+    q = sym.link_q
+    motions = [joint_motion(graph, b, qi) for b, qi in zip(bodies, q, strict=True)]
+    link_qdd = sym.link_qdd if qdd is None else _per_link(sym, qdd)
+    d_dq, d_dqd = rnea_derivatives(graph, bodies, motions, sym.link_qd, link_qdd, gravity, q)
+    reduce = Reduction(sym)
+    d_friction = _jacobian(dynamics.friction, sym.qd, graph)
+    d_dqd = tuple(
+        tuple(graph.add(c, f) for c, f in zip(c_row, f_row, strict=True))
+        for c_row, f_row in zip(reduce.matrix(d_dqd), d_friction, strict=True)
+    )
+    return reduce.matrix(d_dq), d_dqd
+
+
+def _per_link(sym, values: Sequence[Expr]) -> tuple[Expr, ...]:
+    g = sym.graph
+    return tuple(
+        values[k] if m == 1.0 else g.mul(m, values[k]) for k, m, _ in sym.coordinates
+    )
+
+
 def inverse_dynamics_derivatives(dynamics: Dynamics) -> tuple[Matrix, Matrix]:
+    return analytic_derivatives(dynamics)
+
+
+def forward_mode_derivatives(dynamics: Dynamics) -> tuple[Matrix, Matrix]:
     """(∂τ/∂q, ∂τ/∂q̇), each N × N, row i the derivatives of τ_i.
 
     ∂τ/∂q by forward mode. ∂τ/∂q̇ from the Christoffel matrix: C q̇ = Σ_jk Γ_ijk q̇_j q̇_k

@@ -1,0 +1,173 @@
+"""∂τ/∂q and ∂τ/∂q̇ of the rigid-body inverse dynamics by one forward and one backward pass
+(Carpentier & Mansard, "Analytical Derivatives of Rigid Body Dynamics Algorithms", RSS 2018),
+in the joint frames of :mod:`.recursive`, O(n²).
+
+Spatial algebra, every quantity of body k in its joint frame F_k (z the joint axis), motions
+(ω, u) with u the velocity of F_k's origin, forces (n, f) with n the moment about it:
+m₁ × m₂ = (ω₁ × ω₂, ω₁ × u₂ + u₁ × ω₂),  m ×* F = (ω × n + u × f, ω × f),
+I m = (I_O ω + h × u, M u + ω × h) for the inertia (M, h, I_O). S_k is the joint's unit
+twist: (z, 0) revolute, (0, z) prismatic. With ᵏX_λ the motion transform from the parent's
+frame (the base: v = 0, a = (0, −g), gravity as a base acceleration):
+
+Forward (base to tips), v̄_k = ᵏX_λ v_λ and ā_k = ᵏX_λ a_λ the parent's motion seen in F_k:
+    v_k = v̄_k + S_k q̇_k,   a_k = ā_k + S_k q̈_k + v̄_k × S_k q̇_k   (spatial acceleration)
+    V_k = v̄_k × S_k  (= ∂v/∂q_k on the subtree, = Ṡ_k),   A_k = ā_k × S_k + v̄_k × V_k
+    f_k = I_k a_k + v_k ×* I_k v_k,   ℓ_k = I_k v_k,   İ_k = v_k ×* I_k − I_k v_k×
+Backward (tips to base), composites over the subtree of k carried to F_k by ᵏX*_c:
+    Y_k = Σ I,  İ^C_k = Σ İ,  ℓ^C_k = Σ ℓ,  f^C_k = Σ f;   B_k m = İ^C_k m + m ×* ℓ^C_k
+    F_k = Y_k S_k,   G_k = B_kᵀ S_k = İ^C_k S_k − S_k ×* ℓ^C_k
+    P_k = B_k V_k + Y_k A_k + S_k ×* f^C_k,   Q_k = B_k S_k + 2 Y_k V_k   (∂f^C/∂q_k, ∂f^C/∂q̇_k)
+Entries, for i = k or i an ancestor of k, with F_k, G_k, P_k, Q_k carried up to F_i:
+    ∂τ_i/∂q_k = S_iᵀ P_k,   ∂τ_i/∂q̇_k = S_iᵀ Q_k,
+    ∂τ_k/∂q_i = F_kᵀ A_i + G_kᵀ V_i,   ∂τ_k/∂q̇_i = 2 F_kᵀ V_i + G_kᵀ S_i   (i ≠ k),
+and 0 for two joints on different branches. This is Pinocchio's world-frame recursion
+written in the joint frames: every term is a pairing of a force with a motion, invariant
+under the change of frame, and in F_i the motions S_i, V_i (four non-zeros) and A_i stay
+sparse, while the transports use the joint motions that τ's own recursion builds. The rotor
+term k_r² I_m q̈ does not depend on q or q̇. Mimic joints: the link-level matrices D are
+reduced to the coordinates as Gᵀ D G (q_links = G q + o, τ = Gᵀ τ_links).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+from ..expr import Expr, ExprGraph, Operand
+from ..kinematics import Body, Transform
+from ..linalg import ZERO3, Z_AXIS, Vec3, cross, dot, scale, tmatvec, vadd, vsub
+from ..model import JointType
+from ..rigid_body import ZERO_INERTIA, SpatialInertia
+from .recursive import Spatial, _apply, _inertia_rate, _to_parent, _transport
+
+Matrix = tuple[tuple[Expr, ...], ...]
+
+
+def _motion_to_child(motion: Spatial, transform: Transform) -> Spatial:
+    """ᵏX_λ m: ω' = Rᵀ ω, u' = Rᵀ (u + ω × p) for x_parent = R x_child + p."""
+    rot, pos = transform
+    omega, u = motion
+    return tmatvec(rot, omega), tmatvec(rot, vadd(u, cross(omega, pos)))
+
+
+def _motion_cross(a: Spatial, b: Spatial) -> Spatial:
+    """a × b for motions: (ω_a × ω_b, ω_a × u_b + u_a × ω_b)."""
+    return cross(a[0], b[0]), vadd(cross(a[0], b[1]), cross(a[1], b[0]))
+
+
+def _force_cross(m: Spatial, f: Spatial) -> Spatial:
+    """m ×* f = (ω × n + u × f, ω × f)."""
+    return vadd(cross(m[0], f[0]), cross(m[1], f[1])), cross(m[0], f[1])
+
+
+def _add(a: Spatial, b: Spatial) -> Spatial:
+    return vadd(a[0], b[0]), vadd(a[1], b[1])
+
+
+def _sub(a: Spatial, b: Spatial) -> Spatial:
+    return vsub(a[0], b[0]), vsub(a[1], b[1])
+
+
+def _scaled(s: Operand, a: Spatial) -> Spatial:
+    return scale(s, a[0]), scale(s, a[1])
+
+
+def _pair(f: Spatial, m: Spatial) -> Operand:
+    """fᵀ m = n·ω + f·u."""
+    return dot(f[0], m[0]) + dot(f[1], m[1])
+
+
+def _axis(body: Body) -> Spatial:
+    return (Z_AXIS, ZERO3) if body.joint is JointType.REVOLUTE else (ZERO3, Z_AXIS)
+
+
+def _along_axis(body: Body, force: Spatial) -> Operand:
+    """S_kᵀ f: the z component of the moment (revolute) or of the force (prismatic)."""
+    return force[0][2] if body.joint is JointType.REVOLUTE else force[1][2]
+
+
+def rnea_derivatives(
+    graph: ExprGraph,
+    bodies: Sequence[Body],
+    motions: Sequence[Transform],
+    qd: Sequence[Operand],
+    qdd: Sequence[Operand],
+    gravity: Vec3,
+    sym_q: Sequence[Expr],
+) -> tuple[Matrix, Matrix]:
+    """(∂τ/∂q, ∂τ/∂q̇) of the rigid bodies' τ over the links' joints (module docstring)."""
+    n = len(bodies)
+    base_accel: Vec3 = tuple(-g for g in gravity)  # type: ignore[assignment]
+    velocity: list[Spatial] = []
+    accel: list[Spatial] = []
+    v_cols: list[Spatial] = []  # V_k
+    a_cols: list[Spatial] = []  # A_k
+    for body, motion, qdk, qddk in zip(bodies, motions, qd, qdd, strict=True):
+        if body.parent < 0:
+            v_parent: Spatial = (ZERO3, ZERO3)
+            a_parent: Spatial = (ZERO3, base_accel)
+        else:
+            v_parent, a_parent = velocity[body.parent], accel[body.parent]
+        vbar = _motion_to_child(v_parent, motion)
+        abar = _motion_to_child(a_parent, motion)
+        s = _axis(body)
+        v_col = _motion_cross(vbar, s)
+        a_col = _add(_motion_cross(abar, s), _motion_cross(vbar, v_col))
+        velocity.append(_add(vbar, _scaled(qdk, s)))
+        accel.append(_add(abar, _add(_scaled(qddk, s), _scaled(qdk, v_col))))
+        v_cols.append(v_col)
+        a_cols.append(a_col)
+
+    d_dq: list[list[Operand]] = [[0.0] * n for _ in range(n)]
+    d_dqd: list[list[Operand]] = [[0.0] * n for _ in range(n)]
+    composites = [ZERO_INERTIA] * n  # Σ over the children, in frame k
+    rates = [ZERO_INERTIA] * n
+    momenta: list[Spatial] = [(ZERO3, ZERO3)] * n
+    forces: list[Spatial] = [(ZERO3, ZERO3)] * n
+    for k in reversed(range(n)):
+        body = bodies[k]
+        v = velocity[k]
+        own = body.inertia
+        momentum = _apply(own, v)
+        force = _add(_apply(own, accel[k]), _force_cross(v, momentum))
+        composite = composites[k] + own
+        rate = rates[k] + _inertia_rate(own, v[0], v[1])
+        momentum = _add(momenta[k], momentum)
+        force = _add(forces[k], force)
+        s = _axis(body)
+
+        def b_times(m: Spatial) -> Spatial:  # B_k m = İ^C m + m ×* ℓ^C
+            return _add(_apply(rate, m), _force_cross(m, momentum))  # noqa: B023
+
+        rate_s = _apply(rate, s)
+        s_cross_l = _force_cross(s, momentum)
+        f_k = _apply(composite, s)
+        g_k = _sub(rate_s, s_cross_l)
+        p_k = _add(
+            _add(b_times(v_cols[k]), _apply(composite, a_cols[k])), _force_cross(s, force)
+        )
+        q_k = _add(_add(rate_s, s_cross_l), _scaled(2.0, _apply(composite, v_cols[k])))
+        d_dq[k][k] = _along_axis(body, p_k)
+        d_dqd[k][k] = _along_axis(body, q_k)
+        child, i = k, body.parent
+        while i >= 0:  # up the tree: the entries of every ancestor i of k
+            up = motions[child]
+            f_k, g_k, p_k, q_k = (_transport(x, up) for x in (f_k, g_k, p_k, q_k))
+            above = bodies[i]
+            d_dq[i][k] = _along_axis(above, p_k)
+            d_dqd[i][k] = _along_axis(above, q_k)
+            d_dq[k][i] = _pair(f_k, a_cols[i]) + _pair(g_k, v_cols[i])
+            d_dqd[k][i] = 2.0 * _pair(f_k, v_cols[i]) + _along_axis(above, g_k)
+            child, i = i, above.parent
+        p = body.parent
+        if p >= 0:
+            up = motions[k]
+            composites[p] = composites[p] + _to_parent(graph, body, up, sym_q[k], composite)
+            rates[p] = rates[p] + _to_parent(graph, body, up, sym_q[k], rate)
+            momenta[p] = _add(momenta[p], _transport(momentum, up))
+            forces[p] = _add(forces[p], _transport(force, up))
+
+    def lifted(m: list[list[Operand]]) -> Matrix:
+        return tuple(tuple(graph.lift(x) for x in row) for row in m)
+
+    return lifted(d_dq), lifted(d_dqd)
+
