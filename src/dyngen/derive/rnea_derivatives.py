@@ -34,9 +34,9 @@ from collections.abc import Sequence
 
 from ..expr import Expr, ExprGraph, Operand
 from ..kinematics import Body, Transform
-from ..linalg import ZERO3, Z_AXIS, Vec3, cross, dot, scale, tmatvec, vadd, vsub
+from ..linalg import Z_AXIS, ZERO3, Vec3, cross, dot, scale, tmatvec, vadd, vsub
 from ..model import JointType
-from ..rigid_body import ZERO_INERTIA, SpatialInertia
+from ..rigid_body import ZERO_INERTIA
 from .recursive import Spatial, _apply, _inertia_rate, _to_parent, _transport
 
 Matrix = tuple[tuple[Expr, ...], ...]
@@ -142,9 +142,7 @@ def rnea_derivatives(
         s_cross_l = _force_cross(s, momentum)
         f_k = _apply(composite, s)
         g_k = _sub(rate_s, s_cross_l)
-        p_k = _add(
-            _add(b_times(v_cols[k]), _apply(composite, a_cols[k])), _force_cross(s, force)
-        )
+        p_k = _add(_add(b_times(v_cols[k]), _apply(composite, a_cols[k])), _force_cross(s, force))
         q_k = _add(_add(rate_s, s_cross_l), _scaled(2.0, _apply(composite, v_cols[k])))
         d_dq[k][k] = _along_axis(body, p_k)
         d_dqd[k][k] = _along_axis(body, q_k)
@@ -170,4 +168,3 @@ def rnea_derivatives(
         return tuple(tuple(graph.lift(x) for x in row) for row in m)
 
     return lifted(d_dq), lifted(d_dqd)
-
