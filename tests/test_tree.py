@@ -17,7 +17,7 @@ from conftest import ROOT, assert_close, load_module
 
 from dyngen.emit import Target
 from dyngen.load import load_robot
-from dyngen.model import Convention, JointFrame, JointType, Link, Mimic, Robot
+from dyngen.model import Convention, Friction, JointFrame, JointType, Link, Mimic, Robot
 from dyngen.pipeline import GenerateConfig, code_unit, generate_sources
 from dyngen.quantity import cos_sin
 
@@ -214,3 +214,96 @@ def test_mimic_regressor_reproduces_the_torques(panda, tmp_path):
         assert_close(
             module.regressor(q, qd, qdd) @ pi, module.inverse_dynamics(q, qd, qdd), 1e-10, "Y pi"
         )
+
+
+PARAMETRIC_RPR = """\
+name: rpr
+gravity: [0, -9.81, -1.0]
+parameters: {m2: 3, d2: 0.2}
+links:
+  - joint: revolute
+    alpha: pi/2
+    mass: 2
+    com: [0, -0.1, 0]
+    inertia: {ixx: 0.01, iyy: 0.02, izz: 0.03}
+    friction: {viscous: 0.5, coulomb: [0.2, 0.1]}
+  - joint: prismatic
+    alpha: -pi/2
+    d: d2
+    mass: m2
+    com: [0.05, 0, -0.1]
+    inertia: {ixx: 0.02, iyy: 0.01, izz: 0.015, ixy: 0.001}
+    motor: {inertia: 2e-4, gear_ratio: 20}
+    friction: {viscous: 0.3, coulomb: [0.1, 0.1]}
+  - joint: revolute
+    a: 0.3
+    mass: 1
+    com: [-0.1, 0.02, 0]
+    inertia: {ixx: 0.004, iyy: 0.006, izz: 0.005, iyz: 0.0005}
+"""
+
+
+def _with_friction(robot: Robot) -> Robot:
+    """Viscous and asymmetric Coulomb friction on the first joint and on the first finger."""
+    links = list(robot.links)
+    for i in (0, 7):
+        links[i] = replace(links[i], friction=Friction(0.4, 0.3, 0.2))
+    return replace(robot, links=tuple(links))
+
+
+@pytest.mark.parametrize("case", ["fingers", "mimic fingers", "parametric RPR"])
+def test_both_derivative_routes_match_central_differences(panda, case):
+    """∂τ/∂q, ∂τ/∂q̇ by the analytic recursion and by forward mode, and ∂q̈/∂q, ∂q̈/∂q̇ through
+    each, against fourth-order central differences of τ's and q̈'s own expressions (the
+    Newton–Euler and LTDL graphs the routes do not share code with): a branch (two prismatic
+    fingers on link 7), a mimic finger (Gᵀ D G), friction, a motor and runtime parameters
+    (the RPR arm: revolute, prismatic, revolute, with gravity off every axis).
+    Tolerance 1e-7 relative: differences with h = 1e-3 are good to ≈ 1e-10."""
+    from dyngen.derive import derivatives as d
+    from dyngen.derive import derive
+    from dyngen.expr import evaluate
+    from dyngen.load import parse_robot
+
+    if case == "parametric RPR":
+        robot = parse_robot(PARAMETRIC_RPR, "rpr.yaml").robot
+        values = {"param0": 2.5, "param1": 0.35}
+    else:
+        robot = _with_friction(with_fingers(panda, case == "mimic fingers"))
+        values = {}
+    dynamics = derive(robot)
+    n = robot.dof
+    h = 1e-3
+
+    def at(exprs, **inputs) -> np.ndarray:
+        bound = dict(values)
+        for name, v in inputs.items():
+            bound.update({f"{name}{i}": float(x) for i, x in enumerate(v)})
+        flat = [e for row in exprs for e in row] if isinstance(exprs[0], tuple) else exprs
+        return np.array(evaluate(list(flat), bound)).reshape(n, -1).squeeze()
+
+    def central(f, x, e):
+        return (f(x - 2 * h * e) - 8 * f(x - h * e) + 8 * f(x + h * e) - f(x + 2 * h * e)) / (
+            12 * h
+        )
+
+    tau, qdd_of = dynamics.inverse_dynamics, dynamics.forward_dynamics
+    routes = {"analytic": d.analytic_derivatives, "forward mode": d.forward_mode_derivatives}
+    for name, route in routes.items():
+        d_dq, d_dqd = route(dynamics)
+        dynamics.memo[d._ROUTE] = name == "analytic"
+        pair = d.forward_dynamics_derivatives(dynamics)
+        assert pair is not None
+        for q, qd, qdd in states(n, count=2, seed=3):
+            qd = qd + 0.5 * np.sign(qd)  # away from the Coulomb step
+            got_q, got_qd = at(d_dq, q=q, qd=qd, qdd=qdd), at(d_dqd, q=q, qd=qd, qdd=qdd)
+            fd_q, fd_qd = at(pair[0], q=q, qd=qd, tau=qdd), at(pair[1], q=q, qd=qd, tau=qdd)
+            for k in range(n):
+                e = np.eye(n)[k]
+                want = central(lambda x: at(tau, q=x, qd=qd, qdd=qdd), q, e)
+                assert_close(got_q[:, k], want, 1e-7, f"{name} dtau/dq col {k}")
+                want = central(lambda x: at(tau, q=q, qd=x, qdd=qdd), qd, e)
+                assert_close(got_qd[:, k], want, 1e-7, f"{name} dtau/dqd col {k}")
+                want = central(lambda x: at(qdd_of, q=x, qd=qd, tau=qdd), q, e)
+                assert_close(fd_q[:, k], want, 1e-7, f"{name} dqdd/dq col {k}")
+                want = central(lambda x: at(qdd_of, q=q, qd=x, tau=qdd), qd, e)
+                assert_close(fd_qd[:, k], want, 1e-7, f"{name} dqdd/dqd col {k}")
