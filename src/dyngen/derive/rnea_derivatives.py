@@ -25,7 +25,16 @@ written in the joint frames: every term is a pairing of a force with a motion, i
 under the change of frame, and in F_i the motions S_i, V_i (four non-zeros) and A_i stay
 sparse, while the transports use the joint motions that τ's own recursion builds. The rotor
 term k_r² I_m q̈ does not depend on q or q̇. Mimic joints: the link-level matrices D are
-reduced to the coordinates as Gᵀ D G (q_links = G q + o, τ = Gᵀ τ_links).
+reduced to the coordinates as Gᵀ D G (q_links = G q + o, τ = Gᵀ τ_links) by the caller.
+
+The frame, measured on the Panda (distinct operations of both matrices; instructions per
+call, bench/instructions.py): forces carried up to F_i as here, 3244 operations, 4003
+instructions; the "frame of joint k for column k" variant, S_i carried down to F_k and
+paired there with P_k and Q_k (one motion chain instead of two force chains, but dense
+pairings), 3294 and 4399. The world frame (Pinocchio's) was not built: it makes every S_i,
+V_i, A_i dense and needs every body's rotation to the base, so each pairing costs a full
+6-vector product. About 70% of the operations are per body (composites İ^C: ≈ 420,
+f^C for S_k ×* f^C_k: ≈ 440, the products Y_k A_k and B_k V_k: ≈ 470), 30% per pair.
 """
 
 from __future__ import annotations
