@@ -141,3 +141,37 @@ def test_nolibm_links_no_trigonometry_and_is_right_for_huge_angles(precision, tm
     expected = host_outputs(path, tmp_path / "host", prototypes, states)
     for key, value in expected.items():
         assert_close(got[key], value, TOLERANCE[precision], f"panda nolibm {precision} {key}")
+
+
+@pytest.mark.parametrize("robot", ["panda", "puma560"])
+def test_nolibm_instructions_do_not_depend_on_the_angle(robot, tmp_path):
+    """--trig nolibm in float on the target: every function executes the same number of
+    instructions at q = 0.3 + 0.1 i rad, at q = 2e5 + i (beyond the fast range, where the
+    inline sincos calls libm) and at q = 1e30 (1 + 0.1 i), at the largest floats, and at a
+    mix of tiny, negative, huge, infinite and NaN angles. -icount counts 100 calls in SysTick
+    ticks of about 40 instructions, so a difference of one instruction per call is 2.5 ticks;
+    the tolerance of 0.5 instructions per call (one tick either way, the timer's phase)
+    leaves equal integer counts as the only possibility."""
+    require_tools(harness.missing_tools())
+    path = ROOT / "robots" / f"{robot}.yaml"
+    run_generate(path, tmp_path, "--target", "c", "--precision", "float", "--trig", "nolibm")
+    prototypes = harness.prototypes((tmp_path / f"{robot}_dynamics.h").read_text(), robot)
+    dof = load_robot(path).robot.dof
+    base = target_states(dof, "float")[0]
+    mix = [1e-30, -2.0e5, 3.0e38, float("inf"), float("nan"), -1.0e30, -0.0]
+    angles = [
+        [0.3 + 0.1 * i for i in range(dof)],
+        [2.0e5 + i for i in range(dof)],
+        [1.0e30 * (1 + 0.1 * i) for i in range(dof)],
+        [(-1) ** i * 3.4e38 for i in range(dof)],
+        mix[:dof],
+    ]
+    states = [{**base, "q": harness.round_inputs(q, "float")} for q in angles]
+    driver = harness.driver_source(robot, "float", prototypes, states, tuple(range(len(states))))
+    elf = harness.build(tmp_path, robot, driver, CORTEX_M4F_FLAGS, ("DYN_TIME",))
+    t = harness.timings(harness.run(elf, timeout=120))
+    for f in prototypes:
+        counts = [t[(f.name, s)].instructions for s in range(len(states))]
+        assert max(counts) - min(counts) < 0.5, (f.name, counts)
+    # counted, not zero: tau computes B's work and more
+    assert 0 < t[("mass_matrix", 0)].instructions < t[("inverse_dynamics", 0)].instructions

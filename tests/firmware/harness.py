@@ -11,6 +11,7 @@ painting it. ``tests/test_qemu.py`` compares the outputs with the host double bu
 
 from __future__ import annotations
 
+import math
 import re
 import shutil
 import struct
@@ -74,6 +75,11 @@ def prototypes(header: str, prefix: str) -> list[Prototype]:
 
 
 def _literal(value: float, real: str) -> str:
+    """A C constant with exactly the value (hexadecimal); C99's INFINITY and NAN for the others."""
+    if math.isnan(value):
+        return "NAN" if real == "float" else "(double)NAN"
+    if math.isinf(value):
+        return ("" if value > 0 else "-") + ("INFINITY" if real == "float" else "(double)INFINITY")
     if real == "float":
         return float(struct.unpack("<f", struct.pack("<f", value))[0]).hex() + "f"
     return float(value).hex()
@@ -105,6 +111,7 @@ def driver_source(
     out_len = max([f.output[1] for f in functions if f.output] + [1])
     word = "uint32_t" if real == "float" else "uint64_t"
     lines = [
+        "#include <math.h>",
         "#include <stdint.h>",
         "#include <stdio.h>",
         "#include <string.h>",

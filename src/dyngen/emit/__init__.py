@@ -185,7 +185,9 @@ def render(target: Target, unit: CodeUnit) -> dict[str, str]:
         "omitted": dict(unit.omitted),
         "not_requested": unit.not_requested,
         "linking_note": lambda calls: linking_note(unit, calls),
-        "two_over_pi": _two_over_pi_words(39 if unit.precision == "double" else 9),
+        "two_over_pi": [
+            _two_over_pi_words(39 if unit.precision == "double" else 9, s) for s in range(4)
+        ],
         "angle_array": _angle_array,
         "standard": unit.standard,
         "standard_names": parameter_names(unit.robot),
@@ -287,10 +289,12 @@ def _render_equations(target: Target, unit: CodeUnit) -> dict[str, str]:
     return {f"{unit.prefix}_dynamics.md": render_markdown(robot, equations)}
 
 
-def _two_over_pi_words(count: int) -> list[str]:
-    """The first ``count`` 32-bit words of 64 zero bits followed by the bits of 2/pi, as C
-    literals, for the libm-free sincos (--trig nolibm): floor(2^(32 (count - 2)) 2/pi) with pi
-    from Machin's formula, pi = 16 atan(1/5) - 4 atan(1/239), in integers (40 guard bits)."""
+def _two_over_pi_words(count: int, shift: int = 0) -> list[str]:
+    """``count`` 32-bit words of the bit string "64 zero bits, then the bits of 2/pi after the
+    binary point", from its bit 8 ``shift`` on, as C literals, for the libm-free sincos
+    (--trig nolibm; four copies, shift 0..3, let it read a window starting at any byte): word i
+    is floor(2^(32 (i + 1) + 8 shift - 64) 2/pi) mod 2^32, with pi from Machin's formula,
+    pi = 16 atan(1/5) - 4 atan(1/239), in integers (40 guard bits)."""
 
     def arctan_inv(x: int, one: int) -> int:  # atan(1/x) * one, by its alternating series
         total = term = one // x
@@ -302,11 +306,11 @@ def _two_over_pi_words(count: int) -> list[str]:
             sign = -sign
         return total
 
-    bits = 32 * (count - 2)
+    bits = 32 * count + 8 * shift - 64  # bits of 2/pi in the last word's end
     one = 1 << (bits + 40)
     pi = 4 * (4 * arctan_inv(5, one) - arctan_inv(239, one))  # pi * one
     value = (1 << (bits + 1)) * one // pi  # floor(2/pi * 2^bits)
-    words = [0, 0] + [(value >> (32 * (count - 3 - k))) & 0xFFFFFFFF for k in range(count - 2)]
+    words = [(value >> (32 * (count - 1 - i))) & 0xFFFFFFFF for i in range(count)]
     return [f"0x{w:08x}u" for w in words]
 
 
