@@ -15,7 +15,8 @@ mps2-an386 with the harness of the tests (tests/firmware). Per function:
 - cycles and the time at 168 MHz by a stated cycle model applied to the instruction mix that
   QEMU's execution trace (-d in_asm,exec) records for one call (CYCLE_MODEL below);
 - the worst case: the same at angles beyond the fast sincos range (q = 2e5 rad), where the
-  inline sincos falls back to libm (absent under --trig nolibm).
+  inline sincos falls back to libm; under --trig nolibm every angle takes the same path (in
+  float the same instruction count; in double libgcc's soft-float routines still vary).
 
 Writes bench/results/firmware.md (or the file given by --output).
 Needs gcc-arm-none-eabi, libnewlib-arm-none-eabi and qemu-system-arm.
@@ -279,7 +280,8 @@ def main(argv: list[str] | None = None) -> int:
         "length), q = 0.3 + 0.1 i rad.",
         f"- cycles and µs at {CLOCK_HZ / 1e6:.0f} MHz: {CYCLE_MODEL}",
         f"- worst case: q = {HUGE_ANGLE:.0e} + i rad, beyond the fast sincos range: the inline sincos "
-        "takes its libm fallback (not under --trig nolibm).",
+        "takes its libm fallback; under --trig nolibm every angle takes the same path (float: the "
+        "same instructions; double: libgcc's soft-float routines vary with the operands).",
         "",
         "| robot | precision | function | code B | stack graph B | stack target B | instructions "
         "| cycles | µs @168 MHz | vdiv | worst instructions | worst stack B |",
