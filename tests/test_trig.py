@@ -248,9 +248,13 @@ def test_nolibm_sincos_over_the_whole_finite_range(precision, arch, tmp_path):
 
 @pytest.mark.parametrize("precision", ["double", "float"])
 def test_nolibm_keeps_the_fast_path_bit_for_bit(precision, tmp_path):
-    """Angles inside the fast range get exactly the inline build's values under nolibm."""
+    """Angles inside the fast range (up to its bound, which the mask must keep on the fast
+    side) get exactly the inline build's values under nolibm."""
     rng = np.random.default_rng(2)
-    angles = np.concatenate([rng.uniform(-4, 4, 1000), [2e5, np.nan]])
+    top = 1e5 if precision == "double" else 1e4
+    angles = np.concatenate(
+        [rng.uniform(-4, 4, 1000), rng.uniform(-top, top, 1000), [top, -top, 2e5, np.nan]]
+    )
     _, s_nolibm, c_nolibm = sincos_library(tmp_path / "n", precision, "gcc", trig="nolibm")(angles)
     _, s_inline, c_inline = sincos_library(tmp_path / "i", precision, "gcc")(angles)
     np.testing.assert_array_equal(s_nolibm[:-2], s_inline[:-2])
