@@ -8,7 +8,9 @@ the symbol prefix is then the file's stem + ``_urdf``, e.g. ``panda_urdf``). Pin
 the same URDF (``buildModelFromUrdf``; the joints off the path to TIP locked at 0 with
 ``buildReducedModel``, so that what they carry is rigid mass, as in dyngen) and the C++ side
 rebuilds that model joint by joint (bench/urdf_pinocchio.py). Default: the PUMA 560, the DH
-Panda and the URDF Panda (tests/data/urdf/panda.urdf:panda_hand).
+Panda, the URDF Panda (tests/data/urdf/panda.urdf:panda_hand) and the Robotics Toolbox's DH
+Panda (bench/robots/panda_rtb.yaml: the Panda's second public parameter set, which the
+issue-16 targets must also meet).
 
 In one run, for every robot:
 
@@ -912,8 +914,10 @@ def main(argv: list[str] | None = None) -> int:
             ROOT / "robots" / "puma560.yaml",
             ROOT / "robots" / "panda.yaml",
             Path(f"{ROOT / 'tests' / 'data' / 'urdf' / 'panda.urdf'}:panda_hand"),
+            ROOT / "bench" / "robots" / "panda_rtb.yaml",
         ],
-        help="robot YAML files or FILE.urdf[:TIP] (default: PUMA 560, Panda, URDF Panda)",
+        help="robot YAML files or FILE.urdf[:TIP] "
+        "(default: PUMA 560, Panda, URDF Panda, the Robotics Toolbox's Panda)",
     )
     parser.add_argument(
         "--batches", type=int, default=21, help="timed batches per function (default 21)"
