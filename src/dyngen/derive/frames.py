@@ -12,17 +12,27 @@ rows [v; ω]: the frame origin's linear velocity and the frame's angular velocit
 axes (Pinocchio's LOCAL_WORLD_ALIGNED). The local Jacobian is the same twist in the frame's
 own axes, R_0Fᵀ J (Pinocchio's LOCAL). J̇ q̇ is the derivative of J(q) q̇ along the motion
 at q̈ = 0 — the classical acceleration of the frame's origin and the frame's angular
-acceleration when q̈ = 0, so that ẍ = J q̈ + J̇ q̇ (operational-space control) — taken by
-forward-mode differentiation of J q̇ with tangent q̇ on q.
+acceleration when q̈ = 0, so that ẍ = J q̈ + J̇ q̇ (operational-space control) — computed
+by the outward Newton–Euler recursion of the accelerations with q̈ = 0 in the joint frames'
+own axes (:func:`classical_acceleration`: about 0.55× the operations of differentiating
+J q̇ forward-mode, which this module did before; Panda 266 instead of 486).
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
 
-from ..expr import Expr, derivative
-from ..kinematics import Symbols, Transform, compose, joint_chain, joint_frames
-from ..linalg import ZERO3, Vec3, cross, tmatvec, vsub
+from ..expr import Expr, Operand
+from ..kinematics import (
+    Body,
+    Symbols,
+    Transform,
+    compose,
+    joint_chain,
+    joint_frames,
+    joint_motion,
+)
+from ..linalg import Z_AXIS, ZERO3, Vec3, cross, matvec, scale, tmatvec, vadd, vsub
 from ..model import JointType, Robot
 
 
@@ -66,11 +76,13 @@ def frame_kinematics(robot: Robot, sym: Symbols, names: list[str]) -> list[Frame
         if name in index:
             link = index[name]
             pose: Transform = links[link]
+            offset = bodies[link].to_link_frame[1]
         else:
             frame = extra[name]
             link = frame.link
             attached: Transform = (frame.rotation, frame.translation)
             pose = attached if link < 0 else compose(links[link], attached)
+            offset = ZERO3 if link < 0 else compose(bodies[link].to_link_frame, attached)[1]
         rot, p = pose
         columns: list[tuple[Expr | float, ...]] = [(0.0,) * 6 for _ in range(robot.dof)]
         j = link
@@ -97,11 +109,62 @@ def frame_kinematics(robot: Robot, sym: Symbols, names: list[str]) -> list[Frame
         local = tuple(
             tuple(graph.lift(local_columns[k][r]) for k in range(robot.dof)) for r in range(6)
         )
-        twist = [
-            graph.sum(graph.mul(jac[r][k], sym.qd[k]) for k in range(robot.dof)) for r in range(6)
-        ]
-        jdot_qd = tuple(derivative(twist, dict(zip(sym.q, sym.qd, strict=True))))
+        jdot_qd = tuple(graph.lift(x) for x in classical_acceleration(sym, bodies, link, offset))
         rows = [tuple(graph.lift(x) for x in (*rot[r], p[r])) for r in range(3)]
         homogeneous = (*rows, tuple(graph.lift(x) for x in (0.0, 0.0, 0.0, 1.0)))
         out.append(FrameKinematics(name, homogeneous, jac, local, jdot_qd))
     return out
+
+
+def classical_acceleration(
+    sym: Symbols, bodies: list[Body], link: int, offset: Vec3
+) -> tuple[Operand, ...]:
+    """J̇ q̇ of a frame on ``link`` whose origin is ``offset`` in joint frame ``link``
+    (constant): [v̇; ω̇] in base axes.
+
+    The outward Newton–Euler pass of the velocities with q̈ = 0 and no gravity, in each
+    joint frame's own axes (R, p: joint frame i in its parent's; z the joint axis):
+
+        ω_i = Rᵀ ω_λ + z q̇_i,   ω̇_i = Rᵀ ω̇_λ + (Rᵀ ω_λ) × z q̇_i            (revolute)
+        ω_i = Rᵀ ω_λ,           a_i += 2 (Rᵀ ω_λ) × z q̇_i                 (prismatic)
+        a_i = Rᵀ (a_λ + ω̇_λ × p + ω_λ × (ω_λ × p))
+
+    (a_i: the classical acceleration of F_i's origin; base: ω = ω̇ = a = 0, no gravity),
+    then the frame's origin r = ``offset``: a = a_j + ω̇_j × r + ω_j × (ω_j × r), and
+    (a, ω̇_j) into base axes by the joints' rotations one at a time, R_λ(j)(R_j x) …: six
+    multiply-adds per vector and joint, fewer than forming R_0j (which the function
+    would not otherwise need) and applying it. The local axes keep z = (0, 0, 1) sparse.
+    """
+    if link < 0:
+        return (0.0,) * 6
+    path = []
+    j = link
+    while j >= 0:
+        path.append(j)
+        j = bodies[j].parent
+    qd = sym.link_qd
+    state: dict[int, tuple[Vec3, Vec3, Vec3]] = {}
+    motions = {i: joint_motion(sym.graph, bodies[i], sym.link_q[i]) for i in path}
+    for i in reversed(path):
+        body = bodies[i]
+        rot, pos = motions[i]
+        if body.parent < 0:
+            omega_in, omega_dot, accel = ZERO3, ZERO3, ZERO3
+        else:
+            omega, omega_dot, accel = state[body.parent]
+            accel = tmatvec(
+                rot, vadd(accel, vadd(cross(omega_dot, pos), cross(omega, cross(omega, pos))))
+            )
+            omega_in = tmatvec(rot, omega)
+            omega_dot = tmatvec(rot, omega_dot)
+        turn = cross(omega_in, scale(qd[i], Z_AXIS))
+        if body.joint is JointType.REVOLUTE:
+            state[i] = (vadd(omega_in, scale(qd[i], Z_AXIS)), vadd(omega_dot, turn), accel)
+        else:
+            state[i] = (omega_in, omega_dot, vadd(accel, scale(2.0, turn)))
+    omega, omega_dot, accel = state[link]
+    accel = vadd(accel, vadd(cross(omega_dot, offset), cross(omega, cross(omega, offset))))
+    for i in path:
+        rot = motions[i][0]
+        accel, omega_dot = matvec(rot, accel), matvec(rot, omega_dot)
+    return (*accel, *omega_dot)
