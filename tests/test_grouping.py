@@ -9,7 +9,13 @@ import yaml
 from conftest import assert_close
 
 from dyngen.derive.grouping import grouped_bodies
-from dyngen.derive.recursive import christoffel_matrix, crba, gravity_and_potential, rnea
+from dyngen.derive.recursive import (
+    christoffel_matrix,
+    crba,
+    gravity_and_potential,
+    rnea,
+    rnea_cases,
+)
 from dyngen.expr import ExprGraph, evaluate
 from dyngen.kinematics import Symbols, joint_chain, joint_motion
 from dyngen.load import parse_robot
@@ -49,6 +55,24 @@ def test_grouped_chain_has_the_same_dynamics(seed, dof, gravity):
         a, b = (np.array(evaluate(o, values)) for o in outputs)
         scale = max(1.0, np.abs(a).max())
         assert np.abs(a - b).max() <= 1e-12 * scale
+
+
+@pytest.mark.parametrize("seed, dof", [(2, 2), (5, 7)])
+def test_newton_euler_in_lockstep_builds_each_pass_as_alone(seed, dof):
+    """rnea_cases (τ, C q̇ and C q̇ + G interleaved step by step, for the graph order) returns
+    for each (q̈, g) the very nodes rnea builds for it alone: the interleaving mixes no
+    pass's values into another's (a prismatic joint included)."""
+    joints = ["revolute", "prismatic", "revolute", "revolute", "prismatic", "revolute", "revolute"]
+    robot, sym, _, bodies = chains(seed, dof, True, joints[:dof])
+    g = sym.graph
+    gvec = sym.vector(robot.gravity)
+    motions = [joint_motion(g, b, q) for b, q in zip(bodies, sym.q, strict=True)]
+    zeros = (0.0,) * dof
+    cases = [(sym.qdd, gvec), (zeros, (0.0, 0.0, 0.0)), (zeros, gvec)]
+    together = rnea_cases(g, bodies, motions, sym.qd, cases)
+    alone = [rnea(g, bodies, motions, sym.qd, qdd, gravity) for qdd, gravity in cases]
+    assert [[t.index for t in tau] for tau in together] == [[t.index for t in tau] for tau in alone]
+    assert len({tau for tau in together}) == 3  # three different passes
 
 
 @pytest.mark.parametrize("oblique", [False, True], ids=["gravity-along-z", "oblique-gravity"])

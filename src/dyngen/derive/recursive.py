@@ -8,7 +8,7 @@ and origin of body i in its parent's frame; z = (0, 0, 1) is the joint axis.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Generator, Sequence
 
 from ..expr import Expr, ExprGraph, Operand, derivative, operation_count
 from ..kinematics import Body, Symbols, Transform, joint_chain, joint_motion
@@ -49,16 +49,26 @@ def derive(robot: Robot, sym: Symbols) -> Dynamics:
     q, qd, qdd = sym.link_q, sym.link_qd, sym.link_qdd
     motions = [joint_motion(graph, b, qi) for b, qi in zip(bodies, q, strict=True)]
     zeros = (0.0,) * len(bodies)
-    friction = friction_torques(robot, sym)
     reduce = Reduction(sym)
-    rigid_tau = reduce.vector(rnea(graph, bodies, motions, qd, qdd, gravity_vector))
-    tau = tuple(t + f for t, f in zip(rigid_tau, friction, strict=True))
+    # τ, C q̇ and C q̇ + G in lockstep, so that each keeps its own graph order (rnea_cases)
+    rigid_tau, coriolis, bias = (
+        reduce.vector(t)
+        for t in rnea_cases(
+            graph,
+            bodies,
+            motions,
+            qd,
+            [(qdd, gravity_vector), (zeros, ZERO3), (zeros, gravity_vector)],
+        )
+    )
     gravity, _ = gravity_and_potential(graph, bodies, motions, gravity_vector)
     gravity = reduce.vector(gravity)
     _, potential = gravity_and_potential(graph, ungrouped, motions, gravity_vector)
-    coriolis = reduce.vector(rnea(graph, bodies, motions, qd, zeros, ZERO3))
-    bias = reduce.vector(rnea(graph, bodies, motions, qd, zeros, gravity_vector))  # C q̇ + G
     b = reduce.matrix(crba(graph, bodies, motions, q))
+    # built last: the scheduler's graph order then tests the signs of q̇ (branches) where
+    # they are used, not before everything else (PUMA forward dynamics: 943 -> 863 instructions)
+    friction = friction_torques(robot, sym)
+    tau = tuple(t + f for t, f in zip(rigid_tau, friction, strict=True))
     rhs = tuple(t - h - f for t, h, f in zip(sym.tau, bias, friction, strict=True))
     return Dynamics(
         robot=robot,
@@ -143,6 +153,49 @@ def rnea(
     Inward:   f_i = F_i + Σ_c R_c f_c,  n_i = N_i + Σ_c (R_c n_c + p_c × R_c f_c) over children c
               τ_i = n_i · z (revolute) or f_i · z (prismatic), plus k_r² I_m q̈_i for a motor
     """
+    return rnea_cases(graph, bodies, motions, qd, [(qdd, gravity)])[0]
+
+
+def rnea_cases(
+    graph: ExprGraph,
+    bodies: Sequence[Body],
+    motions: Sequence[Transform],
+    qd: Sequence[Operand],
+    cases: Sequence[tuple[Sequence[Operand], Vec3]],
+) -> list[tuple[Expr, ...]]:
+    """:func:`rnea` for several (q̈, g) at the same (q, q̇), in lockstep: the passes advance
+    one step each in turn (:func:`_rnea_steps`), so that a node two passes share (ω_i,
+    ω_i × I ω_i, …) is built at the same step of both.
+
+    Why: the expression graph numbers nodes in the order they are built, and that order is
+    the first candidate order of the C scheduler, the one that suits the Newton–Euler pass
+    (all of the outward pass, then the inward one). Run one after the other, a later pass
+    finds the nodes it shares with an earlier one built long before its own, and its
+    graph order has every body's velocities before any of its accelerations: the Panda's
+    C q̇ + G, built after τ and C q̇, ran 809 instructions per call against τ's 746, for
+    fewer operations (gcc stored and reloaded 80 more temporaries).
+    """
+    runs = [_rnea_steps(graph, bodies, motions, qd, qdd, g) for qdd, g in cases]
+    results: list[tuple[Expr, ...] | None] = [None] * len(runs)
+    while any(r is None for r in results):
+        for k, run in enumerate(runs):
+            if results[k] is None:
+                try:
+                    next(run)
+                except StopIteration as done:
+                    results[k] = done.value
+    return [r for r in results if r is not None]
+
+
+def _rnea_steps(
+    graph: ExprGraph,
+    bodies: Sequence[Body],
+    motions: Sequence[Transform],
+    qd: Sequence[Operand],
+    qdd: Sequence[Operand],
+    gravity: Vec3,
+) -> Generator[None, None, tuple[Expr, ...]]:
+    """:func:`rnea`, pausing after each step of the passes; returns τ."""
     base_accel: Vec3 = tuple(-g for g in gravity)  # type: ignore[assignment]
     base_spin = _spin_matrix(ZERO3, ZERO3)
     kinematics: list[tuple[Vec3, Vec3, Vec3, Mat3]] = []  # (ω_i, ω̇_i, a_i, U_i) per body
@@ -152,11 +205,17 @@ def rnea(
             omega, omega_dot, accel, spin = ZERO3, ZERO3, base_accel, base_spin
         else:
             omega, omega_dot, accel, spin = kinematics[body.parent]
-        accel = tmatvec(rot, vadd(accel, matvec(spin, pos)))
+        spun = matvec(spin, pos)
+        yield
+        accel = tmatvec(rot, vadd(accel, spun))
+        yield
         omega_in = tmatvec(rot, omega)
+        yield
         omega_dot = tmatvec(rot, omega_dot)
+        yield
         if body.joint is JointType.REVOLUTE:
             omega = vadd(omega_in, scale(qdi, Z_AXIS))
+            yield
             omega_dot = vadd(
                 omega_dot, vadd(cross(omega_in, scale(qdi, Z_AXIS)), scale(qddi, Z_AXIS))
             )
@@ -165,14 +224,20 @@ def rnea(
             accel = vadd(
                 accel, vadd(scale(2.0, cross(omega, scale(qdi, Z_AXIS))), scale(qddi, Z_AXIS))
             )
+        yield
         m, h, inertia = body.inertia.mass, body.inertia.first_moment, body.inertia.inertia
         spin = _spin_matrix(omega, omega_dot)
         kinematics.append((omega, omega_dot, accel, spin))
+        yield
         force = vadd(scale(m, accel), matvec(spin, h))
-        moment = vadd(
-            vadd(matvec(inertia, omega_dot), cross(omega, matvec(inertia, omega))), cross(h, accel)
-        )
+        yield
+        i_omega_dot = matvec(inertia, omega_dot)
+        yield
+        gyroscopic = cross(omega, matvec(inertia, omega))
+        yield
+        moment = vadd(vadd(i_omega_dot, gyroscopic), cross(h, accel))
         forces.append((force, moment))
+        yield
     tau: list[Operand] = [0.0] * len(bodies)
     from_children: list[Spatial] = [(ZERO3, ZERO3)] * len(bodies)  # Σ ᵢX_c* (n_c, f_c)
     for i in reversed(range(len(bodies))):
@@ -182,11 +247,13 @@ def rnea(
         n = vadd(moment, n_child)
         tau[i] = n[2] if bodies[i].joint is JointType.REVOLUTE else f[2]
         tau[i] = graph.add(tau[i], graph.mul(bodies[i].rotor, qdd[i]))
+        yield
         parent = bodies[i].parent
         if parent >= 0:
             n_up, f_up = _transport((n, f), motions[i])
             n_acc, f_acc = from_children[parent]
             from_children[parent] = (vadd(n_acc, n_up), vadd(f_acc, f_up))
+        yield
     return tuple(graph.lift(t) for t in tau)
 
 
