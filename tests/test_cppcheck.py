@@ -21,7 +21,7 @@ import subprocess
 from pathlib import Path
 
 import pytest
-from conftest import ROBOTS, require_tool, run_generate
+from conftest import ROBOTS, require_tool, run_generate, slow_unless_fast
 
 from dyngen.load import load_robot
 
@@ -88,7 +88,12 @@ def assert_misra(report: str, trig: str) -> None:
         assert rules == set(MISRA_DEVIATIONS), report  # the addon ran and sees the union
 
 
-@pytest.mark.parametrize("robot, precision", CASES, ids=[f"{p.stem}-{x}" for p, x in CASES])
+@pytest.mark.parametrize(
+    "robot, precision",
+    # cppcheck's ValueFlow takes minutes on the large files (cold): the edit loop keeps the
+    # fast robots, CI runs every case
+    [pytest.param(p, x, id=f"{p.stem}-{x}", marks=slow_unless_fast(p.stem)) for p, x in CASES],
+)
 def test_cppcheck_all_checks_clean(robot, precision, tmp_path, build_dir):
     run_generate(robot, tmp_path, "--target", "c", "--precision", precision)
     name = load_robot(robot).robot.name
@@ -113,10 +118,10 @@ def test_cppcheck_all_checks_clean(robot, precision, tmp_path, build_dir):
     "robot, precision, trig",
     [
         # and the PUMA in double, inline: in test_cppcheck_all_checks_clean
-        ("stanford", "float", "inline"),
+        pytest.param("stanford", "float", "inline", marks=slow_unless_fast("stanford")),
         ("planar2r", "float", "nolibm"),
         ("planar2r", "double", "nolibm"),
-        ("scara", "double", "libm"),
+        pytest.param("scara", "double", "libm", marks=slow_unless_fast("scara")),
     ],
 )
 def test_misra_only_the_listed_deviations(robot, precision, trig, tmp_path, build_dir):
