@@ -695,6 +695,16 @@ class RobotReader(YamlReader):
         )
         if entries is None:
             return None
+        xyz, rpy = self._xyz_rpy(entries, path)
+        if xyz is None or rpy is None:
+            return None
+        return (xyz[0].value, xyz[1].value, xyz[2].value), (rpy[0], rpy[1], rpy[2])
+
+    def _xyz_rpy(
+        self, entries: dict[str, yaml.Node], path: str
+    ) -> tuple[list[Quantity] | None, list[Quantity] | None]:
+        """A placement's ``xyz`` (m) and ``rpy`` (rad) entries, each [0, 0, 0] when absent
+        (None where an entry is wrong: reported)."""
         zero = Quantity(0.0, Fraction(0))
         xyz = (
             self.numbers(entries["xyz"], f"{path}.xyz", 3, "x, y, z in m", self.number)
@@ -706,9 +716,7 @@ class RobotReader(YamlReader):
             if "rpy" in entries
             else [zero] * 3
         )
-        if xyz is None or rpy is None:
-            return None
-        return (xyz[0].value, xyz[1].value, xyz[2].value), (rpy[0], rpy[1], rpy[2])
+        return xyz, rpy
 
     def _limits(self, node: yaml.Node, path: str) -> Limits | None:
         entries = self.mapping(
@@ -784,7 +792,6 @@ class RobotReader(YamlReader):
                 f"expected a mapping of frame names to {{parent, xyz, rpy}}, got {describe(node)}",
             )
             return frames, False
-        zero = Quantity(0.0, Fraction(0))
         for key_node, value_node in node.value:
             fname = str(key_node.value)
             path = f"frames.{fname}"
@@ -799,16 +806,7 @@ class RobotReader(YamlReader):
                 ok = False
                 continue
             parent = self.text(fe["parent"], f"{path}.parent", "a link name")
-            xyz = (
-                self.numbers(fe["xyz"], f"{path}.xyz", 3, "x, y, z in m", self.number)
-                if "xyz" in fe
-                else [zero] * 3
-            )
-            rpy = (
-                self.numbers(fe["rpy"], f"{path}.rpy", 3, "roll, pitch, yaw in rad", self.number)
-                if "rpy" in fe
-                else [zero] * 3
-            )
+            xyz, rpy = self._xyz_rpy(fe, path)
             if parent is None or xyz is None or rpy is None:
                 ok = False
                 continue
