@@ -78,7 +78,12 @@ def _pause_for_tests() -> None:
         import time
 
         Path(flag).write_text("writing\n")
-        time.sleep(30)
+        # short naps, not one long sleep: a signal the kernel delivers to another thread
+        # (numpy's BLAS threads) interrupts no sleep of this one, and Python acts on it only
+        # when this thread runs again (seen: a 30 s sleep, then SIGINT inside the renames)
+        deadline = time.monotonic() + 30
+        while time.monotonic() < deadline:
+            time.sleep(0.05)
 
 
 @contextmanager
