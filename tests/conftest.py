@@ -10,6 +10,8 @@ Tiers. Compiler-heavy tests are marked ``slow``; ``python -m pytest -m "not slow
 edit loop (it still generates, compiles and checks the robots in ``FAST_ROBOTS`` end to
 end), ``python -m pytest`` the full suite that CI runs.  The bundled robots are generated
 and compiled at most once per session (the ``bundled`` fixture), whichever modules use them.
+Tests measured slow in the quick tier are listed in ``tests/slow_tests.txt`` and marked slow
+at collection (:func:`pytest_collection_modifyitems`), so the edit loop stays near a minute.
 """
 
 from __future__ import annotations
@@ -263,3 +265,20 @@ def optional_module(name: str, package: str):
                 f"{name} is required in CI (pip install '.[test]' installs {package})"
             ) from None
         pytest.skip(f"{name} not installed (pip install {package})")
+
+
+SLOW_TESTS = Path(__file__).with_name("slow_tests.txt")
+
+
+def slow_test_ids() -> set[str]:
+    """The node ids in tests/slow_tests.txt (comments and blank lines left out)."""
+    lines = SLOW_TESTS.read_text(encoding="utf-8").splitlines()
+    return {line.strip() for line in lines if line.strip() and not line.startswith("#")}
+
+
+def pytest_collection_modifyitems(config, items):
+    """Mark the tests listed in tests/slow_tests.txt slow (measured: see that file)."""
+    slow = slow_test_ids()
+    for item in items:
+        if item.nodeid in slow:
+            item.add_marker(pytest.mark.slow)

@@ -124,3 +124,24 @@ def test_the_wheel_holds_every_module_and_template(monkeypatch):
     assert source_files("src/dyngen", "*.py") <= modules
     templates = source_files("templates", "*") - source_files("templates", "*.py")
     assert templates and templates <= data, sorted(templates - data)
+
+
+def test_every_listed_slow_test_exists():
+    """tests/slow_tests.txt names test functions that are there: a renamed test would drop
+    out of the list silently and back into the edit loop."""
+    ids = conftest.slow_test_ids()
+    assert ids, "tests/slow_tests.txt lists no test"
+    functions: dict[str, set[str]] = {}  # test file -> its top-level function names
+    missing = []
+    for node in sorted(ids):
+        path, _, name = node.partition("::")
+        if path not in functions:
+            file = ROOT / path
+            tree = ast.parse(file.read_text(encoding="utf-8")) if file.is_file() else None
+            functions[path] = (
+                {n.name for n in tree.body if isinstance(n, ast.FunctionDef)} if tree else set()
+            )
+        function, bracket, parameters = name.partition("[")
+        if function not in functions[path] or (bracket and not parameters.endswith("]")):
+            missing.append(node)
+    assert missing == [], f"tests/slow_tests.txt names tests that do not exist: {missing}"
