@@ -394,6 +394,24 @@ def write_if_changed(path: Path, text: str) -> None:
         path.write_text(text)
 
 
+def dyngen_robots_inc(robots: list[BenchRobot], gen: Path) -> str:
+    """bench/harness/dyngen_driver.c's robot table: each robot's header and its functions
+    (the frame functions those of its tip), generated into ``gen``."""
+    inc = [f'#include "{r.name}_dynamics.h"' for r in robots]
+    rows = []
+    for r in robots:
+        n = r.name
+        t = tip_symbol(gen / f"{n}_dynamics.h", n)
+        rows.append(
+            f'    {{"{n}", {n.upper()}_DOF, {n}_mass_matrix, {n}_coriolis_matrix, '
+            f"{n}_coriolis_vector, {n}_gravity, {n}_inverse_dynamics, {n}_bias_torques, "
+            f"{n}_pose_{t}, {n}_jacobian_{t}, {n}_jacobian_local_{t}, {n}_jacobian_dot_qd_{t}, "
+            f"{n}_inverse_dynamics_derivatives, {n}_forward_dynamics_derivatives, "
+            f"{n}_mass_matrix_inverse}},"
+        )
+    return "\n".join([*inc, "static const struct robot ROBOTS[] = {", *rows, "};", ""])
+
+
 def build_all(robots: list[BenchRobot], build: Path, pin: dict, want_lib: bool) -> dict[str, Path]:
     gen = build / "gen"
     gen.mkdir(parents=True, exist_ok=True)
@@ -414,22 +432,7 @@ def build_all(robots: list[BenchRobot], build: Path, pin: dict, want_lib: bool) 
             ]
         )
 
-    inc = [f'#include "{r.name}_dynamics.h"' for r in robots]
-    rows = []
-    for r in robots:
-        n = r.name
-        t = tip_symbol(gen / f"{n}_dynamics.h", n)
-        rows.append(
-            f'    {{"{n}", {n.upper()}_DOF, {n}_mass_matrix, {n}_coriolis_matrix, '
-            f"{n}_coriolis_vector, {n}_gravity, {n}_inverse_dynamics, {n}_bias_torques, "
-            f"{n}_pose_{t}, {n}_jacobian_{t}, {n}_jacobian_local_{t}, {n}_jacobian_dot_qd_{t}, "
-            f"{n}_inverse_dynamics_derivatives, {n}_forward_dynamics_derivatives, "
-            f"{n}_mass_matrix_inverse}},"
-        )
-    write_if_changed(
-        build / "dyngen_robots.inc",
-        "\n".join([*inc, "static const struct robot ROBOTS[] = {", *rows, "};", ""]),
-    )
+    write_if_changed(build / "dyngen_robots.inc", dyngen_robots_inc(robots, gen))
     builders = [r.cpp for r in robots]
     entries = []
     for r in robots:

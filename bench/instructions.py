@@ -63,30 +63,18 @@ def main(argv: list[str] | None = None) -> int:
         gen = build / "gen"
         gen.mkdir()
         objs = []
-        rows = []
         for r in robots:
             cmp.run(
                 [sys.executable, "-m", "dyngen", "generate", *r.generate_args, "--derivatives",
                  "--target", "c", "-o", str(gen), "--quiet"]
             )  # fmt: skip
             n = r.name
-            t = cmp.tip_symbol(gen / f"{n}_dynamics.h", n)
-            rows.append(
-                f'    {{"{n}", {n.upper()}_DOF, {n}_mass_matrix, {n}_coriolis_matrix, '
-                f"{n}_coriolis_vector, {n}_gravity, {n}_inverse_dynamics, {n}_bias_torques, "
-                f"{n}_pose_{t}, {n}_jacobian_{t}, {n}_jacobian_local_{t}, "
-                f"{n}_jacobian_dot_qd_{t}, {n}_inverse_dynamics_derivatives, "
-                f"{n}_forward_dynamics_derivatives, {n}_mass_matrix_inverse}},"
-            )
             obj = build / f"{n}_dynamics.o"
             cmp.run(
                 ["gcc", *cmp.CFLAGS, "-std=c99", "-c", str(gen / f"{n}_dynamics.c"), "-o", str(obj)]
             )
             objs.append(str(obj))
-        inc = [f'#include "{r.name}_dynamics.h"' for r in robots]
-        (build / "dyngen_robots.inc").write_text(
-            "\n".join([*inc, "static const struct robot ROBOTS[] = {", *rows, "};", ""])
-        )
+        (build / "dyngen_robots.inc").write_text(cmp.dyngen_robots_inc(robots, gen))
         exe = build / "dyngen_driver"
         cmp.run(
             ["gcc", *cmp.CFLAGS, "-std=c99", f"-I{build}", f"-I{gen}", f"-I{HERE / 'harness'}",
