@@ -106,8 +106,11 @@ FUNCS = (
     "inverse_dynamics_derivatives",
     "forward_dynamics_derivatives",
     "mass_matrix_inverse",
+    "control_terms",
 )
-FRAME_FUNCS = ("pose", "jacobian", "jacobian_local", "jacobian_dot_qd")
+FRAME_FUNCS = ("pose", "jacobian", "jacobian_local", "jacobian_dot_qd", "control_terms")
+# the functions whose work control_terms does in one call (its row shows their sum beside it)
+CONTROL_TERMS_PARTS = ("mass_matrix", "nle", "pose", "jacobian")
 PIN_NAMES = {
     "mass_matrix": "crba",
     "coriolis_matrix": "computeCoriolisMatrix",
@@ -407,7 +410,7 @@ def dyngen_robots_inc(robots: list[BenchRobot], gen: Path) -> str:
             f"{n}_coriolis_vector, {n}_gravity, {n}_inverse_dynamics, {n}_bias_torques, "
             f"{n}_pose_{t}, {n}_jacobian_{t}, {n}_jacobian_local_{t}, {n}_jacobian_dot_qd_{t}, "
             f"{n}_inverse_dynamics_derivatives, {n}_forward_dynamics_derivatives, "
-            f"{n}_mass_matrix_inverse}},"
+            f"{n}_mass_matrix_inverse, {n}_control_terms_{t}}},"
         )
     return "\n".join([*inc, "static const struct robot ROBOTS[] = {", *rows, "};", ""])
 

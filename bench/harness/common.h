@@ -15,13 +15,15 @@
 #include <string.h>
 #include <time.h>
 
-/* 0-5: the dynamics; 6-9: the tip frame's kinematics; 10-12: derivatives of the dynamics.
+/* 0-5: the dynamics; 6-9: the tip frame's kinematics; 10-12: derivatives of the dynamics;
+ * 13: the control terms B, h, T, J of the tip frame in one call.
  * forward_dynamics_derivatives takes the state's third vector as tau. */
-#define NFUNC 13
+#define NFUNC 14
 static const char *const FUNC_NAMES[NFUNC] = {
     "mass_matrix", "coriolis_matrix", "coriolis_vector", "gravity", "inverse_dynamics", "nle",
     "pose", "jacobian", "jacobian_local", "jacobian_dot_qd",
     "inverse_dynamics_derivatives", "forward_dynamics_derivatives", "mass_matrix_inverse",
+    "control_terms",
 };
 
 static int func_index(const char *name) {
@@ -32,7 +34,8 @@ static int func_index(const char *name) {
 }
 
 /* Output length of function f for a robot with n joints: pose 4x4, Jacobians 6xn, Jdot qd 6,
- * the two derivative functions two n x n matrices one after the other (d/dq, then d/dqd). */
+ * the two derivative functions two n x n matrices one after the other (d/dq, then d/dqd), the
+ * control terms B (n x n), h (n), T (4x4) and J (6xn) one after the other. */
 static int func_outlen(int f, int n) {
     switch (f) {
     case 0: case 1: case 12: return n * n;
@@ -40,6 +43,7 @@ static int func_outlen(int f, int n) {
     case 7: case 8: return 6 * n;
     case 9: return 6;
     case 10: case 11: return 2 * n * n;
+    case 13: return n * n + n + 16 + 6 * n;
     default: return n;
     }
 }

@@ -8,6 +8,7 @@ typedef void (*fn_q)(const double *, double *);
 typedef void (*fn_qv)(const double *, const double *, double *);
 typedef void (*fn_qva)(const double *, const double *, const double *, double *);
 typedef void (*fn_qva2)(const double *, const double *, const double *, double *, double *);
+typedef void (*fn_qv4)(const double *, const double *, double *, double *, double *, double *);
 
 struct robot {
     const char *name;
@@ -25,6 +26,7 @@ struct robot {
     fn_qva2 inverse_dynamics_derivatives;
     fn_qva2 forward_dynamics_derivatives;
     fn_q mass_matrix_inverse;
+    fn_qv4 control_terms;
 };
 
 #include "dyngen_robots.inc"
@@ -32,7 +34,13 @@ struct robot {
 static const struct robot *R;
 static int DOF, MASK;
 static double *Q, *QD, *QDD;
-static double OUT[64 * 64];
+static double OUT[64 * 64 + 7 * 64 + 16];
+
+/* The control terms B, h, T, J one after the other in out (see func_outlen). */
+static void control_terms(const double *q, const double *qd, double *out) {
+    const int n = DOF;
+    R->control_terms(q, qd, out, out + n * n, out + n * n + n, out + n * n + n + 16);
+}
 
 /* N calls of function f starting at state offset start; returns a value that depends on every call. */
 static double run(int f, long n, long start) {
@@ -59,6 +67,7 @@ static double run(int f, long n, long start) {
     case 10: LOOP(R->inverse_dynamics_derivatives(Q + k, QD + k, QDD + k, OUT, OUT + DOF * DOF))
     case 11: LOOP(R->forward_dynamics_derivatives(Q + k, QD + k, QDD + k, OUT, OUT + DOF * DOF))
     case 12: LOOP(R->mass_matrix_inverse(Q + k, OUT))
+    case 13: LOOP(control_terms(Q + k, QD + k, OUT))
 #undef LOOP
     }
     return acc;
@@ -82,6 +91,7 @@ static void eval(int f, int k, double *out) {
     case 10: R->inverse_dynamics_derivatives(q, qd, qdd, out, out + DOF * DOF); break;
     case 11: R->forward_dynamics_derivatives(q, qd, qdd, out, out + DOF * DOF); break;
     case 12: R->mass_matrix_inverse(q, out); break;
+    case 13: control_terms(q, qd, out); break;
     }
 }
 

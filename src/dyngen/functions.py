@@ -7,6 +7,7 @@ from __future__ import annotations
 
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
+from typing import NamedTuple
 
 from .derive import Dynamics, Method
 from .derive.base import BaseParameters
@@ -18,21 +19,50 @@ REGRESSOR, BASE_REGRESSOR = "regressor", "base_regressor"  # N × P and N × r m
 POSE, JACOBIAN, SPATIAL = "pose", "jacobian", "spatial"  # 4 × 4, 6 × N and 6 (frames)
 
 
+class Output(NamedTuple):
+    """One output of a generated function: its name and what it holds.
+
+    ``kind`` is MATRIX (N x N, row-major), VECTOR (N), SCALAR (returned, not written),
+    REGRESSOR (N x P), BASE_REGRESSOR (N x r), POSE (4 x 4 row-major), JACOBIAN (6 x N
+    row-major) or SPATIAL (6). Each target derives its array sizes, shapes and documentation
+    from these pairs, so a function with several outputs of different kinds (the control
+    terms B, h, T, J) needs nothing of its own in the emitters.
+    """
+
+    name: str
+    kind: str
+
+
 @dataclass(frozen=True)
 class Function:
     name: str
     summary: str
     inputs: tuple[str, ...]  # joint-space input arrays; "params" is appended for parametric robots
-    output: str  # output array (matrix/vector) or the returned quantity (scalar)
-    kind: str  # MATRIX (N×N, row-major), VECTOR (N), SCALAR (returned), REGRESSOR, BASE_REGRESSOR,
-    # POSE (4×4 row-major), JACOBIAN (6×N row-major), SPATIAL (6)
+    outputs: tuple[Output, ...]  # the output arrays in argument order, or one SCALAR (returned)
     quantity: str | Callable[[Dynamics], object]  # attribute of Dynamics, or computes the value
-    second_output: str | None = None  # a second output array of the same kind (value: a pair)
+    # (for several outputs: a tuple, one value per output)
     frame: str | None = None  # the frame a kinematics function is about
 
+    def __post_init__(self) -> None:
+        if not self.outputs or (
+            len(self.outputs) > 1 and any(o.kind == SCALAR for o in self.outputs)
+        ):
+            raise ValueError(f"{self.name}: one scalar output, or one or more arrays")
+
     @property
-    def outputs(self) -> tuple[str, ...]:
-        return (self.output,) if self.second_output is None else (self.output, self.second_output)
+    def output_names(self) -> tuple[str, ...]:
+        return tuple(o.name for o in self.outputs)
+
+    @property
+    def scalar(self) -> bool:
+        """The function returns its one output (a SCALAR) instead of writing an array."""
+        return self.outputs[0].kind == SCALAR
+
+    @property
+    def stacked(self) -> bool:
+        """Several outputs of one kind: the NumPy module stacks them into one array along the
+        first axis (the derivative pairs, (2 N, N)) and returns its parts."""
+        return len(self.outputs) > 1 and len({o.kind for o in self.outputs}) == 1
 
 
 FUNCTIONS: tuple[Function, ...] = (
@@ -40,8 +70,7 @@ FUNCTIONS: tuple[Function, ...] = (
         "mass_matrix",
         "Joint-space inertia matrix B(q), symmetric positive definite, motor inertias included",
         ("q",),
-        "B",
-        MATRIX,
+        (Output("B", MATRIX),),
         "mass_matrix",
     ),
     Function(
@@ -49,33 +78,29 @@ FUNCTIONS: tuple[Function, ...] = (
         "Coriolis/centrifugal matrix C(q, qd) from the Christoffel symbols "
         "of B, so that dB/dt - 2C is skew-symmetric",
         ("q", "qd"),
-        "C",
-        MATRIX,
+        (Output("C", MATRIX),),
         "coriolis_matrix",
     ),
     Function(
         "coriolis_vector",
         "Coriolis/centrifugal torques C(q, qd) qd",
         ("q", "qd"),
-        "c",
-        VECTOR,
+        (Output("c", VECTOR),),
         "coriolis_vector",
     ),
-    Function("gravity", "Gravity torques G(q) = dU/dq", ("q",), "G", VECTOR, "gravity"),
+    Function("gravity", "Gravity torques G(q) = dU/dq", ("q",), (Output("G", VECTOR),), "gravity"),
     Function(
         "friction",
         "Joint friction tau_f = Fv qd + Fc+ (qd > 0), Fv qd - Fc- (qd < 0), 0 at qd = 0",
         ("qd",),
-        "f",
-        VECTOR,
+        (Output("f", VECTOR),),
         "friction",
     ),
     Function(
         "inverse_dynamics",
         "Joint torques tau = B(q) qdd + C(q, qd) qd + G(q) + tau_f(qd)",
         ("q", "qd", "qdd"),
-        "tau",
-        VECTOR,
+        (Output("tau", VECTOR),),
         "inverse_dynamics",
     ),
     Function(
@@ -83,8 +108,7 @@ FUNCTIONS: tuple[Function, ...] = (
         "Bias torques h = tau at qdd = 0: C(q, qd) qd + G(q) + tau_f(qd), in one pass "
         "(computed-torque control: tau = B(q) a + h)",
         ("q", "qd"),
-        "h",
-        VECTOR,
+        (Output("h", VECTOR),),
         "bias_torques",
     ),
     Function(
@@ -93,24 +117,21 @@ FUNCTIONS: tuple[Function, ...] = (
         "- tau_f(qd) by an unrolled square-root-free factorisation B = L^T D L (Featherstone's "
         "LTDL: no fill-in outside each joint's ancestors)",
         ("q", "qd", "tau"),
-        "qdd",
-        VECTOR,
+        (Output("qdd", VECTOR),),
         "forward_dynamics",
     ),
     Function(
         "kinetic_energy",
         "Kinetic energy T = 1/2 qd^T B(q) qd, motors included (J)",
         ("q", "qd"),
-        "T",
-        SCALAR,
+        (Output("T", SCALAR),),
         "kinetic_energy",
     ),
     Function(
         "potential_energy",
         "Potential energy U = -sum_i m_i g^T p_ci (J)",
         ("q",),
-        "U",
-        SCALAR,
+        (Output("U", SCALAR),),
         "potential_energy",
     ),
     Function(
@@ -118,8 +139,7 @@ FUNCTIONS: tuple[Function, ...] = (
         "Regressor Y(q, qd, qdd) of the standard parameters, tau = Y pi, row-major "
         "N x NUM_STANDARD_PARAMETERS",
         ("q", "qd", "qdd"),
-        "Y",
-        REGRESSOR,
+        (Output("Y", REGRESSOR),),
         "regressor",
     ),
     Function(
@@ -127,8 +147,7 @@ FUNCTIONS: tuple[Function, ...] = (
         "Base regressor Yb(q, qd, qdd) of the base parameters, tau = Yb beta, row-major "
         "N x NUM_BASE_PARAMETERS",
         ("q", "qd", "qdd"),
-        "Yb",
-        BASE_REGRESSOR,
+        (Output("Yb", BASE_REGRESSOR),),
         "base_regressor",
     ),
 )
@@ -159,10 +178,8 @@ DERIVATIVE_FUNCTIONS: tuple[Function, ...] = (
         "dtau_dqd[i*N + j] = d tau_i / d qd_j (d tau / d qdd is B); the Coulomb friction's "
         "derivative is taken as 0",
         ("q", "qd", "qdd"),
-        "dtau_dq",
-        MATRIX,
+        (Output("dtau_dq", MATRIX), Output("dtau_dqd", MATRIX)),
         _derivatives("inverse_dynamics_derivatives"),
-        second_output="dtau_dqd",
     ),
     Function(
         "forward_dynamics_derivatives",
@@ -170,18 +187,15 @@ DERIVATIVE_FUNCTIONS: tuple[Function, ...] = (
         "dqdd_dqd = -B^-1 dtau/dqd at qdd = forward_dynamics(q, qd, tau), through the "
         "L^T D L factorisation (d qdd / d tau is mass_matrix_inverse)",
         ("q", "qd", "tau"),
-        "dqdd_dq",
-        MATRIX,
+        (Output("dqdd_dq", MATRIX), Output("dqdd_dqd", MATRIX)),
         _derivatives("forward_dynamics_derivatives"),
-        second_output="dqdd_dqd",
     ),
     Function(
         "mass_matrix_inverse",
         "Inverse mass matrix B(q)^-1 (= d qdd / d tau), the full symmetric matrix, from the "
         "L^T D L factorisation of B",
         ("q",),
-        "Binv",
-        MATRIX,
+        (Output("Binv", MATRIX),),
         _derivatives("mass_matrix_inverse"),
     ),
 )
@@ -190,20 +204,28 @@ DERIVATIVE_FUNCTIONS: tuple[Function, ...] = (
 def frame_functions(frame: str, symbol: str) -> tuple[Function, ...]:
     """The kinematics functions of one named frame; ``symbol`` is the frame's C-safe name."""
 
+    def kinematics(dynamics: Dynamics):
+        from .derive.frames import frame_kinematics
+
+        return _cached(
+            dynamics,
+            f"frame:{frame}",
+            lambda: frame_kinematics(dynamics.robot, dynamics.symbols, [frame])[0],
+        )
+
     def part(attribute: str) -> Callable[[Dynamics], object]:
         def compute(dynamics: Dynamics):
-            from .derive.frames import frame_kinematics
-
-            if dynamics.method is not Method.RECURSIVE:
+            if dynamics.method is not Method.RECURSIVE:  # one route is enough: same values
                 return None
-            kinematics = _cached(
-                dynamics,
-                f"frame:{frame}",
-                lambda: frame_kinematics(dynamics.robot, dynamics.symbols, [frame])[0],
-            )
-            return getattr(kinematics, attribute)
+            return getattr(kinematics(dynamics), attribute)
 
         return compute
+
+    def control_terms(dynamics: Dynamics):
+        # every route: the frame's kinematics are written in that route's graph, so B and h
+        # share its sines, cosines and rotations; the route with fewer operations is kept
+        frame_terms = kinematics(dynamics)
+        return (dynamics.mass_matrix, dynamics.bias_torques, frame_terms.pose, frame_terms.jacobian)
 
     return (
         Function(
@@ -211,8 +233,7 @@ def frame_functions(frame: str, symbol: str) -> tuple[Function, ...]:
             f"Pose of frame '{frame}' in the base frame: the 4 x 4 homogeneous transform "
             "T[r*4 + c], x_base = R x_frame + p",
             ("q",),
-            "T",
-            POSE,
+            (Output("T", POSE),),
             part("pose"),
             frame=frame,
         ),
@@ -221,8 +242,7 @@ def frame_functions(frame: str, symbol: str) -> tuple[Function, ...]:
             f"Geometric Jacobian of frame '{frame}', 6 x N row-major, rows [v; w]: the linear "
             "velocity of the frame's origin and the angular velocity, in base-frame axes",
             ("q",),
-            "J",
-            JACOBIAN,
+            (Output("J", JACOBIAN),),
             part("jacobian"),
             frame=frame,
         ),
@@ -231,8 +251,7 @@ def frame_functions(frame: str, symbol: str) -> tuple[Function, ...]:
             f"Geometric Jacobian of frame '{frame}' in the frame's own axes, 6 x N row-major, "
             "rows [v; w] (R^T times jacobian)",
             ("q",),
-            "J",
-            JACOBIAN,
+            (Output("J", JACOBIAN),),
             part("jacobian_local"),
             frame=frame,
         ),
@@ -241,9 +260,25 @@ def frame_functions(frame: str, symbol: str) -> tuple[Function, ...]:
             f"Jdot qd of frame '{frame}' in base-frame axes, [a; alpha]: the classical "
             "acceleration of the frame's origin and the angular acceleration at qdd = 0",
             ("q", "qd"),
-            "a",
-            SPATIAL,
+            (Output("a", SPATIAL),),
             part("jacobian_dot_qd"),
+            frame=frame,
+        ),
+        Function(
+            f"control_terms_{symbol}",
+            f"What an operational-space or impedance controller needs of frame '{frame}' each "
+            "step, in one pass that computes the shared sines, cosines and rotations once: "
+            "B(q) as mass_matrix, h = C(q, qd) qd + G(q) + tau_f(qd) as bias_torques, the "
+            f"pose T as pose_{symbol} and the Jacobian J (6 x N, rows [v; w], base axes) as "
+            f"jacobian_{symbol}",
+            ("q", "qd"),
+            (
+                Output("B", MATRIX),
+                Output("h", VECTOR),
+                Output("T", POSE),
+                Output("J", JACOBIAN),
+            ),
+            control_terms,
             frame=frame,
         ),
     )
@@ -276,7 +311,7 @@ def _flatten(value) -> list[Expr]:
 
 def quantity(spec: Function, dynamics: Dynamics, base: BaseParameters | None):
     """The expressions a function computes, or None when this derivation does not provide them."""
-    if spec.kind == BASE_REGRESSOR:
+    if spec.outputs[0].kind == BASE_REGRESSOR:
         if dynamics.regressor is None or base is None:
             return None
         return tuple(tuple(row[k] for k in base.independent) for row in dynamics.regressor)
@@ -289,8 +324,8 @@ def program_for(spec: Function, dynamics: Dynamics, value) -> tuple[tuple[str, .
     sym = dynamics.symbols
     symbols = {"q": sym.q, "qd": sym.qd, "qdd": sym.qdd, "tau": sym.tau, "params": sym.params}
     inputs = spec.inputs + (("params",) if sym.params else ())
-    values = value if spec.second_output is not None else (value,)
-    outputs = {name: _flatten(v) for name, v in zip(spec.outputs, values, strict=True)}
+    values = value if len(spec.outputs) > 1 else (value,)
+    outputs = {o.name: _flatten(v) for o, v in zip(spec.outputs, values, strict=True)}
     program = schedule(outputs, {name: symbols[name] for name in inputs})
     return inputs, program
 

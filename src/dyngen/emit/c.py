@@ -23,7 +23,6 @@ from ..functions import (
     MATRIX,
     POSE,
     REGRESSOR,
-    SCALAR,
     SPATIAL,
     GeneratedFunction,
 )
@@ -93,10 +92,9 @@ def c_signature(prefix: str, real: str, f: GeneratedFunction) -> str:
     p = prefix.upper()
     args = [f"const {real} {a}[{p}_{'NUM_PARAMS' if a == 'params' else 'DOF'}]" for a in f.inputs]
     name = f"{prefix}_{f.spec.name}"
-    if f.spec.kind == SCALAR:
+    if f.spec.scalar:
         return f"{real} {name}({', '.join(args)})"
-    size = output_size(prefix, f.spec.kind)
-    outputs = [f"{real} {output}[{size}]" for output in f.spec.outputs]
+    outputs = [f"{real} {o.name}[{output_size(prefix, o.kind)}]" for o in f.spec.outputs]
     return f"void {name}({', '.join([*args, *outputs])})"
 
 

@@ -8,7 +8,16 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING, Any
 
-from ..functions import BASE_REGRESSOR, JACOBIAN, MATRIX, POSE, REGRESSOR, SCALAR, SPATIAL, Function
+from ..functions import (
+    BASE_REGRESSOR,
+    JACOBIAN,
+    MATRIX,
+    POSE,
+    REGRESSOR,
+    SPATIAL,
+    VECTOR,
+    Function,
+)
 from .printers import NumpyPrinter, UfuncPrinter
 
 if TYPE_CHECKING:
@@ -18,20 +27,52 @@ if TYPE_CHECKING:
 TEMPLATES = (("numpy/dynamics.py.j2", "{prefix}_dynamics.py"),)
 
 
-def output_shape(spec: Function, dof: int, standard: int, base: int) -> str:
-    """The NumPy shape of one state's output, as Python source (a pair stacks as (2 N, N))."""
-    if spec.kind == SCALAR:
-        return "()"
-    if spec.second_output is not None:
-        return f"({2 * dof}, DOF)"
+def _sizes(dof: int, standard: int, base: int) -> dict[str, tuple[int, str]]:
+    """Per output kind: its element count and the NumPy shape of one state's value (source)."""
     return {
-        MATRIX: f"(DOF, {dof})",
-        REGRESSOR: f"(DOF, {standard})",
-        BASE_REGRESSOR: f"(DOF, {base})",
-        POSE: "(4, 4)",
-        JACOBIAN: "(6, DOF)",
-        SPATIAL: "(6,)",
-    }.get(spec.kind, "(DOF,)")
+        MATRIX: (dof * dof, f"(DOF, {dof})"),
+        VECTOR: (dof, "(DOF,)"),
+        REGRESSOR: (dof * standard, f"(DOF, {standard})"),
+        BASE_REGRESSOR: (dof * base, f"(DOF, {base})"),
+        POSE: (16, "(4, 4)"),
+        JACOBIAN: (6 * dof, "(6, DOF)"),
+        SPATIAL: (6, "(6,)"),
+    }
+
+
+def stacked(spec: Function) -> bool:
+    """Several N x N outputs (the derivative pairs): the module stacks them along the first
+    axis, (2 N, N), and returns the halves."""
+    return len(spec.outputs) > 1 and all(o.kind == MATRIX for o in spec.outputs)
+
+
+def output_shape(spec: Function, dof: int, standard: int, base: int) -> str:
+    """The NumPy shape of one state's output, as Python source: its own shape for one output,
+    (2 N, N) for a stacked pair, and for other outputs (the control terms) their elements one
+    after the other, (total,), which :func:`output_parts` splits."""
+    if spec.scalar:
+        return "()"
+    if stacked(spec):
+        return f"({len(spec.outputs) * dof}, DOF)"
+    sizes = _sizes(dof, standard, base)
+    if len(spec.outputs) > 1:
+        return f"({sum(sizes[o.kind][0] for o in spec.outputs)},)"
+    return sizes[spec.outputs[0].kind][1]
+
+
+def output_parts(spec: Function, dof: int, standard: int, base: int) -> str | None:
+    """For a function of several outputs that are not a stacked pair, Python source of
+    ((start, stop, shape), ...): where each output's elements lie in the flat result (row-major)
+    and its shape for one state; None for other functions."""
+    if len(spec.outputs) < 2 or stacked(spec):
+        return None
+    sizes = _sizes(dof, standard, base)
+    parts, start = [], 0
+    for o in spec.outputs:
+        size, shape = sizes[o.kind]
+        parts.append(f"({start}, {start + size}, {shape})")
+        start += size
+    return f"({', '.join(parts)})"
 
 
 def context(unit: CodeUnit) -> dict[str, Any]:
@@ -39,11 +80,12 @@ def context(unit: CodeUnit) -> dict[str, Any]:
     from . import shared_context
 
     printer = NumpyPrinter()
+    sizes = (unit.robot.dof, len(unit.standard), unit.base.count if unit.base else 0)
     return {
         **shared_context(unit, printer),
-        "output_shape": lambda spec: output_shape(
-            spec, unit.robot.dof, len(unit.standard), unit.base.count if unit.base else 0
-        ),
+        "output_shape": lambda spec: output_shape(spec, *sizes),
+        "output_parts": lambda spec: output_parts(spec, *sizes),
+        "stacked": stacked,
         "kernel": UfuncPrinter().kernel,
     }
 
