@@ -51,6 +51,9 @@ Functions, dyngen / Pinocchio:
   forward_dynamics_derivatives  dqdd/dq, dqdd/dqd at tau = the state's third vector /
                                 computeABADerivatives at tau - tau_f(qd) (- B^-1 diag(F_v))
   mass_matrix_inverse           B^-1 / computeMinverse, the lower triangle filled from the upper
+  control_terms      B, h = C qd + G (+ tau_f), tip T and J (base axes) in one call /
+                     computeAllTerms (+ joint friction) + the tip's pose and Jacobian as above;
+                     its own table sets it beside the sum of mass_matrix, nle, pose and jacobian
 
 dyngen's tip frame is link frame n: for modified DH the last joint's frame, for standard DH
 that frame times S_n = Rz(theta_n) Tz(d_n) Tx(a_n) Rx(alpha_n), for a URDF dyngen's default
@@ -126,6 +129,8 @@ PIN_NAMES = {
     "inverse_dynamics_derivatives": "computeRNEADerivatives (+ diag(F_v))",
     "forward_dynamics_derivatives": "computeABADerivatives at tau - tau_f (- B^-1 diag(F_v))",
     "mass_matrix_inverse": "computeMinverse + lower triangle filled",
+    "control_terms": "computeAllTerms (+ joint friction) + the tip's pose and"
+    " getJointJacobian / getFrameJacobian, LOCAL_WORLD_ALIGNED",
 }
 SIDES = ("dyngen", "pinocchio", "pinlib")
 SIDE_TITLES = {"dyngen": "dyngen", "pinocchio": "pinocchio", "pinlib": "pin. lib"}
@@ -862,6 +867,31 @@ def issue16_rows(res: dict) -> tuple[list[str], list[list[str]]] | None:
     return (head, rows) if rows else None
 
 
+def control_terms_rows(res: dict) -> tuple[list[str], list[list[str]]] | None:
+    """control_terms (B, h, T and J of the tip in one call) against the sum of the four
+    separate calls it replaces, per robot and side: is one call worth having?"""
+    head = ["robot", "side", "control_terms instr", "B + h + T + J instr", "ratio", "saving"]
+    rows = []
+    for robot, funcs in res.items():
+        for side in SIDES:
+            one = funcs["control_terms"]["instr"].get(side)
+            parts = [funcs[f]["instr"].get(side) for f in CONTROL_TERMS_PARTS]
+            if one is None or any(p is None for p in parts):
+                continue
+            total = sum(p for p in parts if p is not None)
+            rows.append(
+                [
+                    robot,
+                    SIDE_TITLES[side],
+                    fmt(one, ".0f"),
+                    fmt(total, ".0f"),
+                    fmt(one / total, ".2f"),
+                    f"{100 * (1 - one / total):.0f} %",
+                ]
+            )
+    return (head, rows) if rows else None
+
+
 def urdf_rows(
     res: dict, derive: dict, dh: str = "panda", urdf: str = "panda_urdf"
 ) -> tuple[list[str], list[list[str]]] | None:
@@ -1097,6 +1127,11 @@ def main(argv: list[str] | None = None) -> int:
         print()
         print("Issue 16: frames and derivatives, instructions per call:")
         print(text_table(*i16))
+    ct = control_terms_rows(res)
+    if ct:
+        print()
+        print("control_terms against the separate functions, instructions per call:")
+        print(text_table(*ct))
     ur = urdf_rows(res, derive)
     if ur:
         print()
@@ -1200,6 +1235,18 @@ def main(argv: list[str] | None = None) -> int:
             "Targets are the Panda's (issue 16 section 3). 'pinocchio instr' is this run's header-only "
             "build; 'pinocchio (issue 16)' the figure the issue quotes. CasADi's generated Jacobian of "
             "RNEA w.r.t. (q, qd) (issue 16): Panda 12 844 reverse / 15 751 forward, PUMA 7 076 / 7 730.",
+            "",
+        ]
+    if ct:
+        md += [
+            "## control_terms: B, h, T and J in one call against the four calls",
+            "",
+            md_table(*ct),
+            "",
+            "dyngen's control_terms_<tip> is one program: the sines and cosines, the joint "
+            "rotations and the frame chain that B, h, the pose and the Jacobian share are "
+            "computed once. Pinocchio's side is computeAllTerms, which also computes the centre "
+            "of mass, its Jacobian, the centroidal momentum and the energies.",
             "",
         ]
     if ur:

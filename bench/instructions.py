@@ -85,14 +85,20 @@ def main(argv: list[str] | None = None) -> int:
         for r in robots:
             states = build / f"{r.name}.states"
             cmp.write_states(r, 1024, states, seed=1)
+            counts: dict[str, float] = {}
             for f in funcs:
                 total, _libm = cmp.instructions(exe, r.name, states, f, n1, n2, build / "cg.out")
+                counts[f] = total
                 target = cmp.PANDA_TARGETS.get(f) if "panda" in r.name else None
                 mark = (
                     ""
                     if target is None
                     else f"{target:>12}" + (" ok" if total <= target else " over")
                 )
+                parts = cmp.CONTROL_TERMS_PARTS
+                if f == "control_terms" and all(p in counts for p in parts):
+                    separate = sum(counts[p] for p in parts)  # the calls it replaces
+                    mark = f"{'':>12} {total / separate:.2f} x {' + '.join(parts)} {separate:.0f}"
                 print(f"{r.name:<14} {f:<30} {total:>10.0f} {mark}")
     return 0
 

@@ -26,13 +26,16 @@ def test_only_the_named_functions_in_c_and_numpy(tmp_path):
     source = (tmp_path / "some" / "panda_dynamics.c").read_text()
     assert declared(header) == set(FIRMWARE_SET)
     everything = declared((tmp_path / "all" / "panda_dynamics.h").read_text())
-    tip = {"pose_link7", "jacobian_link7", "jacobian_local_link7", "jacobian_dot_qd_link7"}
-    assert everything == set(FUNCTION_NAMES) | tip
+    tip = [
+        "pose_link7",
+        "jacobian_link7",
+        "jacobian_local_link7",
+        "jacobian_dot_qd_link7",
+        "control_terms_link7",
+    ]
+    assert everything == set(FUNCTION_NAMES) | set(tip)
     assert "regressor" not in re.sub(r"/\*.*?\*/", "", source, flags=re.DOTALL)
-    left_out = [n for n in FUNCTION_NAMES if n not in FIRMWARE_SET] + sorted(
-        tip,
-        key=["pose_link7", "jacobian_link7", "jacobian_local_link7", "jacobian_dot_qd_link7"].index,
-    )
+    left_out = [n for n in FUNCTION_NAMES if n not in FIRMWARE_SET] + tip
     assert f"Left out by dyngen generate --functions: {', '.join(left_out)}." in header
     assert "structurally singular" not in header  # forward_dynamics was left out, not missing
     module = load_module(tmp_path / "some" / "panda_dynamics.py")

@@ -8,6 +8,7 @@ scale, whatever the leading shape, broadcasting, chunking or backend.
 
 from __future__ import annotations
 
+import math
 import inspect
 import warnings
 
@@ -33,14 +34,35 @@ def random_module(tmp_path, seed, dof, convention, **kinds):
     return generate(path, tmp_path)
 
 
+def joined(public):
+    """``public``, a function of several outputs (a tuple: the control terms) returning them
+    side by side in one array of shape (..., elements), so that one check covers every
+    function; a function of one output as it is."""
+
+    def call(*args, **kwargs):
+        result = public(*args, **kwargs)
+        if not isinstance(result, tuple):
+            return result
+        lead = np.broadcast_shapes(*(np.shape(a)[:-1] for a in args))
+        parts = [r.reshape((*lead, math.prod(r.shape[len(lead) :]))) for r in result]
+        if type(parts[0]).__module__.partition(".")[0] in ("jax", "jaxlib"):
+            import jax.numpy as jnp
+
+            return jnp.concatenate(parts, axis=-1)
+        return np.concatenate(parts, axis=-1)
+
+    return call
+
+
 def functions(module):
-    """(name, public function, argument names without params) for every generated function."""
+    """(name, public function, argument names without params) for every generated function
+    (several outputs joined: :func:`joined`)."""
     out = []
     for value in vars(module).values():
         if isinstance(value, module._Function):
             public = getattr(module, value.name)
             names = [p for p in inspect.signature(public).parameters if p != "params"]
-            out.append((value.name, public, names))
+            out.append((value.name, joined(public), names))
     assert len(out) >= 10, [name for name, _, _ in out]
     return out
 

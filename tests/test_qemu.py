@@ -39,13 +39,14 @@ def host_outputs(robot, folder, prototypes, states):
     code = CDynamics(
         compile_shared(folder / f"{name}_dynamics.c"), name, load_robot(robot).robot.dof
     )
-    return {
-        (f.name, s): code._call(
-            f.name, [state[a] for a, _ in f.inputs], f.output[1] if f.output else None
-        )
-        for f in prototypes
-        for s, state in enumerate(states)
-    }
+
+    def call(f, state):
+        inputs = [state[a] for a, _ in f.inputs]
+        if not f.outputs:  # a scalar
+            return code._call(f.name, inputs, None)
+        return np.concatenate(code.call(f.name, inputs, [(n,) for _, n in f.outputs]))
+
+    return {(f.name, s): call(f, state) for f in prototypes for s, state in enumerate(states)}
 
 
 @pytest.mark.parametrize("precision", ["float", "double"])

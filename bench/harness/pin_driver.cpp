@@ -91,6 +91,15 @@ static inline void add_friction(Eigen::VectorXd &tau, const Eigen::VectorXd &qd)
   }
 }
 
+// The control terms: computeAllTerms (M's upper triangle, nle, the joint placements and
+// Jacobians, and more: the centre of mass and its Jacobian, the centroidal momentum, the
+// energies), joint friction added to nle, the tip Jacobian in base axes into JAC.
+static inline void control_terms(const Eigen::VectorXd &q, const Eigen::VectorXd &qd) {
+  pinocchio::computeAllTerms(*M, *D, q, qd);
+  if (FR) add_friction(D->nle, qd);
+  tip_jacobian(pinocchio::LOCAL_WORLD_ALIGNED);
+}
+
 // N calls of function f starting at state offset start; returns a value that depends on every call.
 static double run(int f, long n, long start) {
   double acc = 0.0;
@@ -138,6 +147,9 @@ static double run(int f, long n, long start) {
       break;
     case 11: LOOP(aba_derivatives(Q[k], QD[k], QDD[k]); acc += D->ddq_dq(0, 0) + D->ddq_dv(last, last))
     case 12: LOOP(pinocchio::computeMinverse(*M, *D, Q[k]); symmetrise(D->Minv); acc += D->Minv(0, 0) + D->Minv(last, last))
+    case 13:  // one pass for M, nle and the joint Jacobians; M's upper triangle (as crba above)
+      LOOP(control_terms(Q[k], QD[k]); const pinocchio::SE3 &T = tip_pose();
+           acc += D->M(0, 0) + D->nle[last] + T.translation()[0] + JAC(5, last))
 #undef LOOP
   }
   return acc;
@@ -202,6 +214,22 @@ static void eval(int f, int k, double *out) {
       symmetrise(D->Minv);
       m = D->Minv;
       break;
+    case 13: {  // B (symmetrised), h, T, J one after the other, each row-major
+      JAC.setZero();
+      control_terms(Q[k], QD[k]);
+      Eigen::MatrixXd b = D->M;
+      symmetrise(b);
+      const Eigen::Matrix4d t = tip_pose().toHomogeneousMatrix();
+      int o = 0;
+      for (int i = 0; i < DOF; ++i)
+        for (int j = 0; j < DOF; ++j) out[o++] = b(i, j);
+      for (int i = 0; i < DOF; ++i) out[o++] = D->nle[i];
+      for (int i = 0; i < 4; ++i)
+        for (int j = 0; j < 4; ++j) out[o++] = t(i, j);
+      for (int i = 0; i < 6; ++i)
+        for (int j = 0; j < DOF; ++j) out[o++] = JAC(i, j);
+      return;
+    }
   }
   for (int i = 0; i < m.rows(); ++i)
     for (int j = 0; j < m.cols(); ++j) out[i * m.cols() + j] = m(i, j);
@@ -264,7 +292,7 @@ int main(int argc, char **argv) {
     acc = run(func_index(argv[4]), atol(argv[5]), 0);
   } else if (strcmp(argv[3], "values") == 0 && argc == 6) {
     const int n = atoi(argv[4]);
-    std::vector<double> out(2 * DOF * DOF + 16);
+    std::vector<double> out(2 * DOF * DOF + 7 * DOF + 16);
     FILE *fp = fopen(argv[5], "w");
     for (int f = 0; f < NFUNC; ++f)
       for (int k = 0; k < n; ++k) {

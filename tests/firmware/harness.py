@@ -30,11 +30,16 @@ STACK_PAINT = 16384  # bytes below the caller's stack pointer painted before eac
 
 @dataclass(frozen=True)
 class Prototype:
-    """One generated function as the header declares it: name, input arrays, output array."""
+    """One generated function as the header declares it: name, input arrays, output arrays."""
 
     name: str  # without the prefix, e.g. "mass_matrix"
-    inputs: tuple[tuple[str, int], ...]  # (array, length)
-    output: tuple[str, int] | None  # None for a scalar, which is returned
+    inputs: tuple[tuple[str, int], ...]  # (array, length): the const arrays
+    outputs: tuple[tuple[str, int], ...]  # (array, length): the others; () for a scalar
+
+    @property
+    def output_length(self) -> int | None:
+        """The outputs' elements, one after the other; None for a scalar (returned)."""
+        return sum(n for _, n in self.outputs) if self.outputs else None
 
 
 def missing_tools() -> list[str]:
@@ -65,12 +70,11 @@ def prototypes(header: str, prefix: str) -> list[Prototype]:
     found = []
     pattern = rf"^(void|float|double) {prefix}_(\w+)\((.*)\);$"
     for returns, name, args in re.findall(pattern, header, flags=re.MULTILINE):
-        arrays = [re.fullmatch(r"(?:const )?\w+ (\w+)\[(.+)\]", a.strip()) for a in args.split(",")]
-        pairs = [(m.group(1), length(m.group(2))) for m in arrays]
-        if returns == "void":
-            found.append(Prototype(name, tuple(pairs[:-1]), pairs[-1]))
-        else:
-            found.append(Prototype(name, tuple(pairs), None))
+        arrays = [re.fullmatch(r"(const )?\w+ (\w+)\[(.+)\]", a.strip()) for a in args.split(",")]
+        inputs = tuple((m.group(2), length(m.group(3))) for m in arrays if m.group(1))
+        outputs = tuple((m.group(2), length(m.group(3))) for m in arrays if not m.group(1))
+        assert (returns == "void") == bool(outputs), name
+        found.append(Prototype(name, inputs, outputs))
     return found
 
 
@@ -108,7 +112,7 @@ def driver_source(
     each function once at state 0 (for an execution trace).
     """
     arrays = sorted({name for f in functions for name, _ in f.inputs})
-    out_len = max([f.output[1] for f in functions if f.output] + [1])
+    out_len = max([f.output_length or 1 for f in functions] + [1])
     word = "uint32_t" if real == "float" else "uint64_t"
     lines = [
         "#include <math.h>",
@@ -178,16 +182,18 @@ def driver_source(
 
     def call(f: Prototype, state: str) -> str:
         args = [f"in_{name}[{state}]" for name, _ in f.inputs]
-        if f.output:
-            return f"{prefix}_{f.name}({', '.join([*args, 'out'])});"
+        if f.outputs:  # one after the other in out
+            starts = [sum(n for _, n in f.outputs[:k]) for k in range(len(f.outputs))]
+            args += [f"out + {start}" if start else "out" for start in starts]
+            return f"{prefix}_{f.name}({', '.join(args)});"
         return f"sink = {prefix}_{f.name}({', '.join(args)});"
 
     lines.append("#ifdef DYN_RESULTS")
     lines.append("    for (s = 0; s < NSTATES; ++s) {")
     for f in functions:
         lines.append(f"        {call(f, 's')}")
-        if f.output:
-            lines.append(f'        printf("R {f.name} %d", s); print_bits(out, {f.output[1]});')
+        if f.outputs:
+            lines.append(f'        printf("R {f.name} %d", s); print_bits(out, {f.output_length});')
         else:
             lines.append(f'        out[0] = sink; printf("R {f.name} %d", s); print_bits(out, 1);')
     lines += ["    }", "#endif", "#ifdef DYN_TIME"]
