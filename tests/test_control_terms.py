@@ -4,9 +4,10 @@ Its four outputs are held to the separately generated functions (mass_matrix, bi
 pose_<F>, jacobian_<F>: the same expressions, so equal to rounding, 1e-12 relative) in C and
 in the NumPy module (one state, batches, the short-batch loop, JAX and CasADi), and to the
 independent reference: B, T and J exact to rounding there (1e-10, 1e-12, 1e-10), h from its
-fourth-order differences (1e-7). Robots: the bundled PUMA 560 (friction, motors), Panda and
-Stanford arm (a prismatic joint), random chains of both DH conventions with prismatic joints,
-motors and friction, a random tree in the frame form and the URDF Panda, each with two frames.
+fourth-order differences (1e-7). Robots: the bundled cylindrical arm (the quick tier's
+case), PUMA 560 (friction, motors), Panda and Stanford arm (prismatic joints), random chains
+of both DH conventions with prismatic joints, motors and friction, a random tree in the frame
+form and the URDF Panda, each with two frames (the cylindrical arm: its tip).
 """
 
 from __future__ import annotations
@@ -21,6 +22,7 @@ from conftest import (
     load_module,
     optional_module,
     run_generate,
+    slow_unless_fast,
 )
 
 from dyngen.check import CDynamics
@@ -35,7 +37,10 @@ RANDOM = {  # name: (seed, dof, convention)
     "random_modified": (42, 5, "modified"),
     "random_tree": (43, 5, "frames"),
 }
-CASES = ["puma560", "panda", "stanford", *RANDOM, "panda_urdf"]
+CASES = [  # the quick tier keeps cylindrical3 (a prismatic joint between two revolute ones)
+    pytest.param(name, marks=slow_unless_fast(name))
+    for name in ("cylindrical3", "puma560", "panda", "stanford", *RANDOM, "panda_urdf")
+]
 
 
 def robot_case(name: str, folder):
@@ -54,11 +59,19 @@ def robot_case(name: str, folder):
         return path, args, reference, ["panda_link4", "panda_hand_tcp"]
     path = ROOT / "robots" / f"{name}.yaml"
     reference = ReferenceRobot.from_file(path)
-    return path, ["--prefix", name], reference, ["link3", f"link{reference.dof}"]
+    return path, ["--prefix", name], reference, ["link2", f"link{reference.dof}"]
 
 
 @pytest.fixture(scope="module", params=CASES)
-def generated(request, tmp_path_factory):
+def generated(request, tmp_path_factory, bundled):
+    if request.param == "cylindrical3":  # the session's build (default options: the tip only)
+        lib, module = bundled(request.param)
+        return (
+            lib,
+            module,
+            ReferenceRobot.from_file(ROOT / "robots" / "cylindrical3.yaml"),
+            ["link3"],
+        )
     folder = tmp_path_factory.mktemp(request.param)
     path, args, reference, frames = robot_case(request.param, folder)
     run_generate(path, folder, *args, "--frames", ",".join(frames))
@@ -134,6 +147,7 @@ def test_numpy_one_state_and_batches_equal_c(generated):
             assert_close(part[7], want, 1e-15, f"{frame} qd broadcast")
 
 
+@pytest.mark.slow
 def test_one_program_shares_the_work():
     """Each sine and cosine once, and fewer operations than the four programs together, by
     more than their repeated sines and cosines."""
@@ -159,6 +173,7 @@ def panda(tmp_path_factory):
     return build(ROOT / "robots" / "panda.yaml", folder, "gcc")
 
 
+@pytest.mark.slow
 def test_jax_and_casadi(panda):
     lib, module = panda
     q, qd = (x[0] for x in states(7, 1, seed=8))

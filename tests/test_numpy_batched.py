@@ -8,8 +8,8 @@ scale, whatever the leading shape, broadcasting, chunking or backend.
 
 from __future__ import annotations
 
-import math
 import inspect
+import math
 import warnings
 
 import numpy as np

@@ -70,8 +70,10 @@ TOLERANCES = {
     "jacobian": 1e-10,
     "jacobian_local": 1e-10,
     "jacobian_dot_qd": 1e-7,
+    # B, h, T and J in one call, each held to the reference as above: h's tolerance
+    "control_terms": 1e-7,
 }
-FRAME_FUNCTIONS = ("pose", "jacobian", "jacobian_local", "jacobian_dot_qd")
+FRAME_FUNCTIONS = ("pose", "jacobian", "jacobian_local", "jacobian_dot_qd", "control_terms")
 
 
 class CompileError(RuntimeError):
@@ -357,4 +359,18 @@ def check_robot(
                 if name in present:
                     (value,) = code.call(name + suffix[name], inputs, [shape])
                     record(name, value, expected(*args))
+            if "control_terms" in present:  # each output relative to its own scale
+                outputs = code.call(
+                    "control_terms" + suffix["control_terms"],
+                    [q, qd],
+                    [(n, n), (n,), (4, 4), (6, n)],
+                )
+                expected_terms = (
+                    reference.mass_matrix(q),
+                    reference.inverse_dynamics(q, qd, 0 * qdd),
+                    reference.frame_pose(tip, q),
+                    reference.frame_jacobian(tip, q),
+                )
+                for value, want in zip(outputs, expected_terms, strict=True):
+                    record("control_terms", value, want)
         return CheckResult(errors, compiler, states)

@@ -192,8 +192,9 @@ def main() -> None:
     "frames",
     default=None,
     metavar="F1,F2,…",
-    help="Frames that get pose, Jacobian and Jdot-qd functions: link names (link1… in a DH "
-    "table) or the robot file's 'frames'; default: the tip (the last link).",
+    help="Frames that get pose, Jacobian, Jdot-qd and control-terms (B, h, T, J in one call) "
+    "functions: link names (link1… in a DH table) or the robot file's 'frames'; default: the "
+    "tip (the last link).",
 )
 @click.option(
     "--derivatives",
