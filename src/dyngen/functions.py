@@ -35,6 +35,9 @@ class Output(NamedTuple):
 
 @dataclass(frozen=True)
 class Function:
+    """One generated function: its inputs, its outputs (written in argument order after the
+    inputs in C; returned, as a tuple when there are several, in NumPy) and what it computes."""
+
     name: str
     summary: str
     inputs: tuple[str, ...]  # joint-space input arrays; "params" is appended for parametric robots
@@ -57,12 +60,6 @@ class Function:
     def scalar(self) -> bool:
         """The function returns its one output (a SCALAR) instead of writing an array."""
         return self.outputs[0].kind == SCALAR
-
-    @property
-    def stacked(self) -> bool:
-        """Several outputs of one kind: the NumPy module stacks them into one array along the
-        first axis (the derivative pairs, (2 N, N)) and returns its parts."""
-        return len(self.outputs) > 1 and len({o.kind for o in self.outputs}) == 1
 
 
 FUNCTIONS: tuple[Function, ...] = (
