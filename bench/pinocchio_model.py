@@ -417,8 +417,9 @@ class PinDynamics:
         return tau if self.robot is None else tau + friction_torques(self.robot, qd)
 
 
-def load_numpy_module(robot_yaml: Path, outdir: Path, name: str):
-    """``dyngen generate ROBOT --target numpy -o OUTDIR`` and import the module."""
+def load_numpy_module(robot_yaml: Path, outdir: Path, name: str, compile_library: bool = False):
+    """``dyngen generate ROBOT --target numpy -o OUTDIR [--compile]`` and import the module
+    (with ``compile_library``, it loads the library built beside it)."""
     subprocess.run(
         [
             sys.executable,
@@ -431,6 +432,7 @@ def load_numpy_module(robot_yaml: Path, outdir: Path, name: str):
             "-o",
             str(outdir),
             "--quiet",
+            *(["--compile"] if compile_library else []),
         ],
         check=True,
         capture_output=True,

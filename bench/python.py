@@ -11,6 +11,9 @@ NumPy module generated from the same file. Per function:
   Python user pays per state, since its functions take one state at a time;
 - dyngen, one state (µs): a 1-D call;
 - dyngen, a batch: one call on ``--states`` states, in µs per state;
+- each of the two dyngen columns twice: the module computing with NumPy (no library), and
+  the module running the library ``dyngen generate --compile`` built beside it (the
+  default flags, -O2, no -march: what a user gets);
 - ratios: dyngen's time over Pinocchio's per-call time (below 1: dyngen is faster).
 
 Times are CPU time of the measuring thread (``time.thread_time``: NumPy's ufuncs and
@@ -149,12 +152,16 @@ def measure(path: Path, states: int, repeat: int, seed: int = 1) -> dict:
     data = model.createData()
     calls = pinocchio_calls(pin, model, data)
     with tempfile.TemporaryDirectory() as tmp:
-        dg = pm.load_numpy_module(path, Path(tmp), robot.name)
+        dg = pm.load_numpy_module(path, Path(tmp), robot.name, compile_library=True)
         source = Path(dg.__file__).read_text()
+    if dg.LIBRARY is None:
+        raise SystemExit(f"{path}: the module did not load the library dyngen --compile built")
     q, qd, qdd = pm.random_states(robot.dof, states, seed)
     arrays = {"q": q, "qd": qd, "qdd": qdd}
     singles = [tuple(a[k] for a in (q, qd, qdd)) for k in range(256)]
-    error = check_values(robot, dg, calls, singles[:32])
+    error = check_values(robot, dg, calls, singles[:32])  # the library
+    dg.use_library(False)
+    error = max(error, check_values(robot, dg, calls, singles[:32]))  # NumPy
     t_op, t_trig = element_costs(q, repeat)
     rows = {}
     for name, (pin_name, inputs) in FUNCTIONS.items():
@@ -163,13 +170,19 @@ def measure(path: Path, states: int, repeat: int, seed: int = 1) -> dict:
         one = [tuple(s[("q", "qd", "qdd").index(i)] for i in inputs) for s in singles]
         single_calls = max(50, min(2000, int(2e5 / max(1, len(function.__doc__)))))
         function(*batch_args)  # warm up
-        batch, pinocchio, single = [], [], []
+        batch, pinocchio, single, batch_c, single_c = [], [], [], [], []
         for _ in range(repeat):
+            dg.use_library(False)
             start = time.thread_time()
             function(*batch_args)
             batch.append((time.thread_time() - start) / states * 1e6)
             pinocchio.append(per_call(calls[name], one, 5000))
             single.append(per_call(function, one, single_calls))
+            dg.use_library(True)
+            start = time.thread_time()
+            function(*batch_args)
+            batch_c.append((time.thread_time() - start) / states * 1e6)
+            single_c.append(per_call(function, one, 2000))
         ops, angles = kernel_calls(source, name), getattr(dg, "_" + name.upper()).angles
         rows[name] = {
             "operations": ops,
@@ -179,6 +192,8 @@ def measure(path: Path, states: int, repeat: int, seed: int = 1) -> dict:
             "pin_us": statistics.median(pinocchio),
             "single_us": statistics.median(single),
             "batch_us": statistics.median(batch),
+            "single_c_us": statistics.median(single_c),
+            "batch_c_us": statistics.median(batch_c),
         }
     return {
         "robot": robot.name,
@@ -214,19 +229,41 @@ def markdown(results: list[dict], states: int, repeat: int, load: tuple[float, f
         + ", ".join(f"{r['robot']} {r['t_op_ns']:.2f} ns, {r['t_trig_ns']:.1f} ns" for r in results)
         + "); trig = its sine and cosine part",
         "",
-        "| robot | function | Pinocchio | µs Pinocchio | µs dyngen single | ratio | "
-        "µs/state dyngen batch | ratio | ≤ 0.2 | ufunc calls | floor | trig |",
-        "|---|---|---|---:|---:|---:|---:|---:|:-:|---:|---:|---:|",
+        "- library = the module running lib<name>_dynamics.so from `dyngen generate --compile` "
+        "(gcc -std=c99 -O2, no -march); NumPy = the same module without it",
+        "",
+        "## The module with its library (`--compile`)",
+        "",
+        "| robot | function | Pinocchio | µs Pinocchio | µs single | ratio | "
+        f"µs/state batch | ratio | ≤ {TARGET} |",
+        "|---|---|---|---:|---:|---:|---:|---:|:-:|",
+    ]
+    for r in results:
+        for name, row in r["rows"].items():
+            ratio_single = row["single_c_us"] / row["pin_us"]
+            ratio_batch = row["batch_c_us"] / row["pin_us"]
+            lines.append(
+                f"| {r['robot']} | {name} | {row['pinocchio']} | {row['pin_us']:.2f} | "
+                f"{row['single_c_us']:.2f} | {ratio_single:.2f} | {row['batch_c_us']:.3f} | "
+                f"{ratio_batch:.3f} | {'yes' if ratio_batch <= TARGET else 'no'} |"
+            )
+    lines += [
+        "",
+        "## The module computing with NumPy (no library)",
+        "",
+        "| robot | function | µs Pinocchio | µs single | ratio | µs/state batch | ratio | "
+        "ufunc calls | floor | trig |",
+        "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|",
     ]
     for r in results:
         for name, row in r["rows"].items():
             ratio_single = row["single_us"] / row["pin_us"]
             ratio_batch = row["batch_us"] / row["pin_us"]
             lines.append(
-                f"| {r['robot']} | {name} | {row['pinocchio']} | {row['pin_us']:.2f} | "
+                f"| {r['robot']} | {name} | {row['pin_us']:.2f} | "
                 f"{row['single_us']:.2f} | {ratio_single:.1f} | {row['batch_us']:.3f} | "
-                f"{ratio_batch:.2f} | {'yes' if ratio_batch <= TARGET else 'no'} | "
-                f"{row['operations']} | {row['floor_us']:.3f} | {row['trig_us']:.3f} |"
+                f"{ratio_batch:.2f} | {row['operations']} | {row['floor_us']:.3f} | "
+                f"{row['trig_us']:.3f} |"
             )
     return "\n".join(lines) + "\n"
 

@@ -188,14 +188,15 @@ def test_flags_become_a_config_of_enums(tmp_path, monkeypatch):
 
     def generate(robot, config, stages):
         seen.append(config)
-        return {}, []  # no files, no warnings
+        return {}, {}, []  # no files, no library, no warnings
 
-    monkeypatch.setattr(pipeline, "generate", generate)
+    monkeypatch.setattr(pipeline, "generate_with_library", generate)
     flags = ["--method", "lagrange", "--precision", "float", "--trig", "nolibm"]
-    for args in (flags, []):
+    for args in (flags, [], ["--compile"]):
         result = invoke("generate", PLANAR, "-o", tmp_path, *args)
         assert result.exit_code == 0, result.output
-    chosen, default = seen
+    chosen, default, compiled = seen
+    assert compiled.library is True and default.library is False
     assert type(chosen.method) is Method and chosen.method is Method.LAGRANGE
     assert type(chosen.precision) is Precision and chosen.precision is Precision.FLOAT
     assert type(chosen.trig) is Trigonometry and chosen.trig is Trigonometry.NOLIBM

@@ -202,6 +202,13 @@ def main() -> None:
     "mass_matrix_inverse (large: about 12 000 operations for a 7-joint arm).",
 )
 @click.option(
+    "--compile",
+    "compile_library",
+    is_flag=True,
+    help="Also build lib<name>_dynamics.so beside the NumPy module with this machine's C compiler "
+    "($CC, $CFLAGS): the module then runs NumPy calls in it, about 10 times faster per state.",
+)
+@click.option(
     "--check",
     is_flag=True,
     help="Write nothing; exit 0 if the outputs are up to date, 1 if they would change (naming them).",
@@ -232,6 +239,7 @@ def generate(
     frames: str | None,
     derivatives: bool,
     function_list: str | None,
+    compile_library: bool,
     check: bool,
     depfile: Path | None,
     strict: bool,
@@ -251,6 +259,16 @@ def generate(
         if not is_c_identifier(prefix):
             raise click.BadParameter(f"{prefix!r} is not a C identifier", param_hint="--prefix")
 
+    chosen_targets = tuple(Target(t) for t in targets) or CODE_TARGETS
+    if compile_library and Target.NUMPY not in chosen_targets:
+        raise click.UsageError(
+            "--compile builds the NumPy module's library: add --target numpy (or name no target)"
+        )
+    if compile_library and check:
+        raise click.UsageError(
+            "--check compares text outputs only: run it without --compile (a library built "
+            "for another module is refused by the module itself, which warns)"
+        )
     selected = None
     if function_list is not None:
         from .functions import select_functions
@@ -263,10 +281,11 @@ def generate(
 
     def action() -> None:
         from . import files as output_files
+        from .emit.library import BuildError
 
         loaded = _load(robot_file, strict, tip, lock, prefix)
         config = GenerateConfig(
-            targets=tuple(Target(t) for t in targets) or CODE_TARGETS,
+            targets=chosen_targets,
             prefix=prefix,
             method=None if method == AUTO else Method(method),
             precision=Precision(precision),
@@ -276,9 +295,16 @@ def generate(
             else tuple(f.strip() for f in frames.split(",") if f.strip()),
             derivatives=derivatives,
             functions=selected,
+            library=compile_library,
         )
         stages = _stages(quiet, verbose)
-        files, warnings = pipeline.generate(loaded.robot, config, stages)
+        try:
+            files, binaries, warnings = pipeline.generate_with_library(loaded.robot, config, stages)
+        except BuildError as exc:
+            _end_progress(stages)
+            click.echo(f"dyngen: --compile: the library does not build here:\n{exc}", err=True)
+            click.echo("dyngen: nothing was written", err=True)
+            sys.exit(EXIT_INVALID)
         _end_progress(stages)
         if verbose:
             click.echo(stages.summary(), err=True)
@@ -293,13 +319,14 @@ def generate(
                 click.echo(f"up to date: {len(files)} files in {output}", err=True)
             return
         extra: dict[Path, str | bytes] = {}
+        written: dict[str, str | bytes] = {**files, **binaries}
         if depfile is not None:  # written in the same all-or-nothing step as the outputs
             extra[depfile] = output_files.depfile(
-                [output / name for name in sorted(files)], [robot_file]
+                [output / name for name in sorted(written)], [robot_file]
             )
-        changed = output_files.write_outputs(output, files, extra)
+        changed = output_files.write_outputs(output, written, extra)
         if not quiet:
-            for name in sorted(files):
+            for name in sorted(written):
                 path = output / name
                 state = "wrote" if path in changed else "unchanged"
                 click.echo(f"{state} {path}", err=True)

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import os
 import tempfile
-from collections.abc import Iterator
+from collections.abc import Iterator, Mapping
 from contextlib import contextmanager
 from pathlib import Path
 
@@ -13,7 +13,7 @@ PAUSE_HOOK = "DYNGEN_TEST_PAUSE_WHILE_WRITING"  # tests only: see write_outputs
 
 def write_outputs(
     directory: Path,
-    files: dict[str, str] | dict[str, bytes],
+    files: Mapping[str, str | bytes],
     extra: dict[Path, str | bytes] | None = None,
 ) -> list[Path]:
     """Write ``files`` into ``directory`` (and ``extra`` at their own paths); return the

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import difflib
 from dataclasses import dataclass
 
@@ -40,6 +41,7 @@ class GenerateConfig:
     frames: tuple[str, ...] | None = None  # frames with pose/Jacobian functions (None: the tip)
     derivatives: bool = False  # also ∂τ/∂(q, q̇), ∂q̈/∂(q, q̇) and B⁻¹ (large: opt-in)
     functions: tuple[str, ...] | None = None  # --functions: only these (None: all)
+    library: bool = False  # --compile: also build the NumPy module's library (emit.library)
 
 
 def frame_symbol(name: str) -> str:
@@ -217,12 +219,33 @@ def generate(
 ) -> tuple[dict[str, str], list[Diagnostic]]:
     """File name → content for every requested target, rendered entirely in memory, and the
     warnings that only the derived model reveals (a singular mass matrix)."""
+    files, _, warnings = generate_with_library(
+        robot, dataclasses.replace(config, library=False), stages
+    )
+    return files, warnings
+
+
+def generate_with_library(
+    robot: Robot, config: GenerateConfig, stages: Stages = NO_STAGES
+) -> tuple[dict[str, str], dict[str, bytes], list[Diagnostic]]:
+    """As :func:`generate`, and with ``config.library`` the NumPy module's compiled library
+    (file name → bytes, built in a temporary folder; :class:`emit.library.BuildError` if
+    the compiler fails). The library needs the NumPy target: a ValueError otherwise."""
+    if config.library and Target.NUMPY not in config.targets:
+        raise ValueError("the library is built for the NumPy module: add the numpy target")
     unit = code_unit(robot, config, stages)
     files: dict[str, str] = {}
     for target in config.targets:
         with stages.stage(f"emit ({target.value})"):
             files.update(render(target, unit))
-    return files, list(unit.warnings)
+    binaries: dict[str, bytes] = {}
+    if config.library:
+        from .emit import library, numpy
+
+        with stages.stage("compile the library"):
+            name, data = library.build(unit, files[numpy.module_name(unit.prefix)])
+        binaries[name] = data
+    return files, binaries, list(unit.warnings)
 
 
 def generate_sources(

@@ -18,6 +18,11 @@ if TYPE_CHECKING:
 TEMPLATES = (("numpy/dynamics.py.j2", "{prefix}_dynamics.py"),)
 
 
+def module_name(prefix: str) -> str:
+    """The module's file name."""
+    return TEMPLATES[0][1].format(prefix=prefix)
+
+
 def output_shape(spec: Function, dof: int, standard: int, base: int) -> str:
     """The NumPy shape of one state's output, as Python source (a pair stacks as (2 N, N))."""
     if spec.kind == SCALAR:
@@ -51,11 +56,16 @@ def context(unit: CodeUnit) -> dict[str, Any]:
 def render(target: Target, unit: CodeUnit) -> dict[str, str]:
     """File name → content of the module."""
     from . import environment
+    from .library import DEFAULT_SUFFIX, ID_PLACEHOLDER, SUFFIXES, library_stem, module_id
 
     env = environment()
     variables = context(unit)
+    variables["library_stem"] = library_stem(unit.prefix)  # the module adds its platform's suffix
+    variables["library_suffixes"] = (SUFFIXES, DEFAULT_SUFFIX)
+    variables["library_id"] = ID_PLACEHOLDER
     env.filters["literal"] = variables["literal"]
-    return {
-        name.format(prefix=unit.prefix): env.get_template(template).render(variables)
-        for template, name in TEMPLATES
-    }
+    files = {}
+    for template, name in TEMPLATES:
+        text = env.get_template(template).render(variables)
+        files[name.format(prefix=unit.prefix)] = text.replace(ID_PLACEHOLDER, module_id(text))
+    return files

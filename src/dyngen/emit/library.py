@@ -1,0 +1,143 @@
+"""The NumPy module's compiled library: the generated C, built for the module to call.
+
+``dyngen generate --compile`` renders the C target once more in double precision with
+inline trigonometry, adds ``<prefix>_dynamics_batch.c`` (one ``<name>_batch`` loop per
+function: count states per call, inputs with a step of 0 or their length, the outputs of
+state k at ``out + k * size``), and compiles both with this machine's C compiler into
+``lib<prefix>_dynamics.so`` (``.dylib``, ``.dll``) beside the module. The module loads it
+at import and then runs every NumPy call through it: one foreign call per batch instead of
+one ufunc call per operation, which is what a batch needs to cost a fraction of a
+Pinocchio call per state (issue 15). Nothing of it is needed: without the library the
+module computes the same functions in NumPy.
+
+The library and the module must come from the same program. The module carries an id,
+the SHA-256 of its own text with the id left out (so the id follows from everything the
+module computes, and nothing else), and the library returns the id it was built for
+(``<prefix>_library_id()``); the module refuses a library with another id, with a warning
+saying how to rebuild it.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+import os
+import shlex
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+from .c import Precision, Trigonometry, output_size
+
+if TYPE_CHECKING:
+    from ..functions import GeneratedFunction
+    from . import CodeUnit
+
+#: what the NumPy template writes where the id goes; :func:`module_id` hashes the text with it
+ID_PLACEHOLDER = "@@DYNGEN_LIBRARY_ID@@"
+ID_LINE = '_LIBRARY_ID = "{}"'
+ID_LENGTH = 16  # hex digits: 64 bits, against mixing up two builds, not against an adversary
+
+#: the flags the library is built with; $CFLAGS comes after them (a later -O wins)
+FLAGS = ("-std=c99", "-O2", "-fPIC", "-shared")
+
+
+#: the shared library's file name suffix per ``sys.platform`` (the module has the same table)
+SUFFIXES = {"darwin": ".dylib", "win32": ".dll", "cygwin": ".dll"}
+DEFAULT_SUFFIX = ".so"
+
+
+def library_stem(prefix: str) -> str:
+    return f"lib{prefix}_dynamics"
+
+
+def library_name(prefix: str, platform: str = sys.platform) -> str:
+    """The shared library's file name, as the module looks for it on ``platform``."""
+    return library_stem(prefix) + SUFFIXES.get(platform, DEFAULT_SUFFIX)
+
+
+def module_id(text: str) -> str:
+    """The id of a NumPy module's text: SHA-256 of the text with its id replaced by the
+    placeholder. Applied to the template's output (which holds the placeholder) it gives
+    the id to write in; applied to the written module it gives the same id back."""
+    start = text.find(ID_LINE.format("")[:-1])
+    if start >= 0:
+        value = start + len(ID_LINE.format("")) - 1
+        end = text.index('"', value)
+        text = text[:value] + ID_PLACEHOLDER + text[end:]
+    return hashlib.sha256(text.encode("utf-8")).hexdigest()[:ID_LENGTH]
+
+
+def output_sizes(prefix: str, f: GeneratedFunction) -> list[str]:
+    """The C length of each output array of ``f``, in the order the C function takes them."""
+    return [output_size(prefix, f.spec.kind) for _ in f.spec.outputs]
+
+
+def sources(unit: CodeUnit, module_text: str) -> dict[str, str]:
+    """File name → text of the C the library is built from: the C target in double
+    precision with inline trigonometry (whatever the C target's own options), and the batch
+    loops, which return the module's id."""
+    from . import Target, c, environment
+
+    unit = dataclasses.replace(unit, precision=Precision.DOUBLE, trig=Trigonometry.INLINE)
+    files = c.render(Target.C, unit)
+    env = environment()
+    variables = c.context(unit)
+    names = {**variables["files"], "batch": f"{unit.prefix}_dynamics_batch.c"}
+    batch = env.get_template("c/batch.c.j2").render(
+        {
+            **variables,
+            "files": names,
+            "library": library_name(unit.prefix),
+            "library_id": module_id(module_text),
+            "output_sizes": lambda f: output_sizes(unit.prefix, f),
+        }
+    )
+    return {**files, names["batch"]: batch}
+
+
+class BuildError(RuntimeError):
+    """The C compiler could not build the library: the command and what it printed."""
+
+
+def build(unit: CodeUnit, module_text: str, compiler: str | None = None) -> tuple[str, bytes]:
+    """(file name, content) of the library for the NumPy module ``module_text``, compiled in
+    a temporary folder that is removed afterwards (nothing is left behind on failure).
+
+    ``compiler``: default ``$CC``, else cc, gcc or clang; ``$CFLAGS`` is added to
+    :data:`FLAGS` (e.g. ``CFLAGS='-O3 -march=native'`` for this machine only).
+    """
+    from ..check import CompileError, find_compiler
+
+    try:
+        compiler = compiler or find_compiler()
+    except CompileError as exc:
+        raise BuildError(str(exc)) from None
+    name = library_name(unit.prefix)
+    with tempfile.TemporaryDirectory(prefix="dyngen-library-") as tmp:
+        folder = Path(tmp)
+        texts = sources(unit, module_text)
+        for file, text in texts.items():
+            (folder / file).write_text(text, encoding="utf-8")
+        command = [
+            compiler,
+            *FLAGS,
+            *shlex.split(os.environ.get("CFLAGS", "")),
+            *sorted(f for f in texts if f.endswith(".c")),
+            "-o",
+            name,
+            "-lm",
+        ]
+        try:
+            proc = subprocess.run(command, cwd=folder, capture_output=True, text=True)
+        except OSError as exc:
+            raise BuildError(f"{' '.join(command)}: {exc.strerror}") from None
+        if proc.returncode != 0:
+            output = (proc.stderr or proc.stdout).strip()
+            raise BuildError(
+                f"{' '.join(command)} failed (exit status {proc.returncode})"
+                + (f":\n{output}" if output else "")
+            )
+        return name, (folder / name).read_bytes()

@@ -1,0 +1,271 @@
+"""The NumPy module with its compiled library (``dyngen generate --compile``, issue 15).
+
+The library runs the generated C for every NumPy call; these tests hold it to the module
+computing with NumPy (``use_library(False)``), whose values tests/test_dynamics.py and
+tests/test_numpy_batched.py hold to the independent reference, and check that batches through
+it equal the loop of single calls as they must without it. A library that does not belong to
+its module is refused, a compiler that fails leaves nothing behind.
+"""
+
+from __future__ import annotations
+
+import os
+import re
+import subprocess
+import sys
+import warnings
+
+import numpy as np
+import pytest
+from conftest import (
+    ROBOTS,
+    STRICT_C_FLAGS,
+    load_module,
+    optional_module,
+    require_tool,
+    robot_params,
+)
+from test_numpy_batched import assert_equal_to_loop, check_batches, functions, loop, states
+
+from dyngen.emit import library
+from dyngen.load import load_robot
+from dyngen.testing import random_robot_yaml
+
+# Library against NumPy, relative to the quantity's scale: the same operations in the same
+# order, but the C's own sincos (a few ulp of libm's) and the C compiler's rounding of
+# constants folded differently; measured at most 3e-15 on the bundled robots.
+RTOL = 1e-13
+
+
+def generate(path, out, *args, env=None):
+    """``dyngen generate PATH -t numpy --compile -o OUT`` in a subprocess (the compiler's
+    environment is the test's); the completed process."""
+    return subprocess.run(
+        [sys.executable, "-m", "dyngen", "generate", str(path), "-o", str(out), "-q", *args],
+        capture_output=True,
+        text=True,
+        env=env,
+    )
+
+
+def compiled_module(path, out, *args):
+    require_tool("gcc")
+    proc = generate(path, out, "--target", "numpy", "--compile", *args)
+    assert proc.returncode == 0, proc.stderr
+    module = load_module(out / f"{load_robot(path).robot.name}_dynamics.py")
+    assert str(out / library.library_name(load_robot(path).robot.name)) == module.LIBRARY
+    return module
+
+
+def assert_library_equals_numpy(module, seed, lead=(30,), **kwargs):
+    """Every function, one state and a batch: the library's values equal NumPy's."""
+    rng = np.random.default_rng(seed)
+    for name, function, names in functions(module):
+        for shape in ((), lead):
+            args = states(rng, module, names, shape)
+            assert module.use_library(True) is True
+            with_library = np.asarray(function(*args, **kwargs))
+            module.use_library(False)
+            with_numpy = np.asarray(function(*args, **kwargs))
+            module.use_library(True)
+            assert with_library.shape == with_numpy.shape, name
+            scale = max(1.0, float(np.max(np.abs(with_numpy))))
+            err = float(np.max(np.abs(with_library - with_numpy)))
+            assert err <= RTOL * scale, f"{name} {shape}: {err:.2e} (scale {scale:.3g})"
+
+
+@pytest.fixture(scope="module", params=robot_params())
+def bundled(request, tmp_path_factory):
+    return compiled_module(request.param, tmp_path_factory.mktemp(request.param.stem))
+
+
+def test_bundled_library_equals_numpy(bundled):
+    assert_library_equals_numpy(bundled, 1)
+
+
+def test_bundled_batches_through_the_library_equal_single_calls(bundled):
+    check_batches(bundled, 2)
+
+
+def test_batches_are_c_ordered_and_broadcast(bundled):
+    rng = np.random.default_rng(3)
+    n = bundled.DOF
+    B = bundled.mass_matrix(rng.uniform(-3, 3, (5, n)))
+    assert B.flags.c_contiguous and B.shape == (5, n, n)
+    q = rng.uniform(-3, 3, (4, 1, n))
+    qd = rng.uniform(-2, 2, (1, 6, n))
+    qdd = rng.uniform(-2, 2, n)
+    tau = bundled.inverse_dynamics(q, qd, qdd)
+    bundled.use_library(False)
+    expected = bundled.inverse_dynamics(q, qd, qdd)
+    bundled.use_library(True)
+    assert tau.shape == (4, 6, n)
+    assert np.max(np.abs(tau - expected)) <= RTOL * max(1.0, np.max(np.abs(expected)))
+    # a strided view (not contiguous) is read correctly, a non-float dtype converted
+    wide = rng.uniform(-3, 3, (7, 2 * n))
+    assert np.array_equal(bundled.gravity(wide[:, ::2]), bundled.gravity(wide[:, ::2].copy()))
+    assert np.array_equal(
+        bundled.gravity(np.ones((3, n), dtype=np.int32)), bundled.gravity(np.ones((3, n)))
+    )
+
+
+def test_nan_propagates_through_the_library(bundled):
+    rng = np.random.default_rng(4)
+    for name, function, names in functions(bundled):
+        args = states(rng, bundled, names, (20,))
+        for a in args:
+            a[3] = np.nan
+        batch = function(*args)
+        bundled.use_library(False)
+        expected = function(*args)
+        bundled.use_library(True)
+        assert np.array_equal(np.isnan(batch), np.isnan(expected)), name
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("convention", ["standard", "modified"])
+def test_random_robot_with_everything(convention, tmp_path):
+    """Parameters (broadcast over payloads), motors, friction, the derivatives and frames."""
+    path = tmp_path / "random.yaml"
+    rng = np.random.default_rng(41)
+    path.write_text(
+        random_robot_yaml(rng, 4, convention, motors=True, friction=True, parameters=True)
+    )
+    module = compiled_module(path, tmp_path, "--derivatives")
+    assert "inverse_dynamics_derivatives" in [name for name, _, _ in functions(module)]
+    assert_library_equals_numpy(module, 5)
+    params = module.DEFAULT_PARAMS * rng.uniform(0.5, 1.5, (12, len(module.PARAM_NAMES)))
+    assert_library_equals_numpy(module, 6, lead=(12,), params=params)
+    for name, function, names in functions(module):  # the pairs stacked on a last axis
+        args = states(rng, module, names, (3, 5))
+
+        def stacked(*a, f=function):
+            value = f(*a)
+            return np.stack(value, axis=-1) if isinstance(value, tuple) else np.asarray(value)
+
+        assert_equal_to_loop(stacked(*args), loop(stacked, args, (3, 5)), name)
+
+
+def test_a_library_of_another_module_is_refused(tmp_path):
+    """Regenerating the module without --compile leaves the old library: the module warns
+    and computes with NumPy, giving the right values."""
+    robot = ROBOTS[[p.stem for p in ROBOTS].index("planar2r")]
+    compiled_module(robot, tmp_path)
+    proc = generate(robot, tmp_path, "--target", "numpy", "--functions", "gravity,mass_matrix")
+    assert proc.returncode == 0, proc.stderr
+    with pytest.warns(RuntimeWarning, match="was built for another version of this module"):
+        module = load_module(tmp_path / "planar2r_dynamics.py")
+    assert module.LIBRARY is None and module.use_library(True) is False
+    fresh = compiled_module(robot, tmp_path / "fresh", "--functions", "gravity,mass_matrix")
+    q = np.array([0.3, -1.1])
+    assert np.max(np.abs(module.mass_matrix(q) - fresh.mass_matrix(q))) <= 1e-13
+
+
+def test_a_library_that_is_not_dyngen_s_is_refused(tmp_path):
+    gcc = require_tool("gcc")
+    robot = ROBOTS[[p.stem for p in ROBOTS].index("planar2r")]
+    assert generate(robot, tmp_path, "-t", "numpy").returncode == 0
+    (tmp_path / "other.c").write_text("int other(void) { return 1; }\n")
+    name = library.library_name("planar2r")
+    subprocess.run([gcc, "-shared", "-fPIC", "other.c", "-o", name], cwd=tmp_path, check=True)
+    with pytest.warns(RuntimeWarning, match="is not usable"):
+        module = load_module(tmp_path / "planar2r_dynamics.py")
+    assert module.LIBRARY is None
+    (tmp_path / name).unlink()  # not overwritten: this process maps it (SIGBUS on a change)
+    (tmp_path / name).write_text("not a library\n")
+    with pytest.warns(RuntimeWarning, match="is not usable"):
+        assert load_module(tmp_path / "planar2r_dynamics.py").LIBRARY is None
+
+
+def test_numpy_only_environment_and_no_library(tmp_path, monkeypatch):
+    robot = ROBOTS[[p.stem for p in ROBOTS].index("planar2r")]
+    compiled_module(robot, tmp_path)
+    monkeypatch.setenv("DYNGEN_NUMPY_ONLY", "1")
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        assert load_module(tmp_path / "planar2r_dynamics.py").LIBRARY is None
+    monkeypatch.delenv("DYNGEN_NUMPY_ONLY")
+    (tmp_path / library.library_name("planar2r")).unlink()
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # no library: silent
+        assert load_module(tmp_path / "planar2r_dynamics.py").LIBRARY is None
+
+
+def test_module_id_is_the_hash_of_the_written_text(tmp_path):
+    robot = ROBOTS[[p.stem for p in ROBOTS].index("planar2r")]
+    module = compiled_module(robot, tmp_path)
+    text = (tmp_path / "planar2r_dynamics.py").read_text()
+    assert library.module_id(text) == module._LIBRARY_ID
+    assert (
+        library.module_id(text.replace("Inputs are arrays", "Inputs are lists"))
+        != module._LIBRARY_ID
+    )
+
+
+def test_library_source_is_warning_free_under_the_strict_flags(tmp_path):
+    robot = ROBOTS[[p.stem for p in ROBOTS].index("cylindrical3")]
+    env = {**os.environ, "CFLAGS": " ".join((*STRICT_C_FLAGS, "-O1"))}
+    require_tool("gcc")
+    proc = generate(robot, tmp_path, "--compile", env=env)
+    assert proc.returncode == 0 and not proc.stderr, proc.stderr
+    assert (tmp_path / library.library_name("cylindrical3")).is_file()
+
+
+@pytest.mark.parametrize(
+    "cc, message",
+    [
+        ("false", r"false -std=c99 .* failed \(exit status 1\)"),
+        ("no-such-cc", "CC='no-such-cc' is not an executable"),
+    ],
+    ids=["fails", "missing"],
+)
+def test_a_failing_compiler_writes_nothing(cc, message, tmp_path):
+    robot = ROBOTS[[p.stem for p in ROBOTS].index("planar2r")]
+    out = tmp_path / "out"
+    proc = generate(
+        robot, out, "--compile", "--depfile", str(tmp_path / "deps.d"), env={**os.environ, "CC": cc}
+    )
+    assert proc.returncode == 1
+    assert "--compile: the library does not build here" in proc.stderr
+    assert re.search(message, proc.stderr), proc.stderr
+    assert "nothing was written" in proc.stderr
+    assert not out.exists() and not (tmp_path / "deps.d").exists()
+    assert not list(tmp_path.rglob("*dyngen-library*"))
+
+
+@pytest.mark.parametrize(
+    "args, message",
+    [
+        (("--target", "c", "--compile"), "--compile builds the NumPy module's library"),
+        (("--compile", "--check"), "--check compares text outputs only"),
+    ],
+    ids=["without-numpy", "with-check"],
+)
+def test_compile_usage_errors(args, message, tmp_path):
+    robot = ROBOTS[[p.stem for p in ROBOTS].index("planar2r")]
+    proc = generate(robot, tmp_path / "out", *args)
+    assert proc.returncode == 2 and message in proc.stderr, proc.stderr
+    assert not (tmp_path / "out").exists()
+
+
+def test_depfile_names_the_library(tmp_path):
+    robot = ROBOTS[[p.stem for p in ROBOTS].index("planar2r")]
+    require_tool("gcc")
+    proc = generate(robot, tmp_path, "--compile", "--depfile", str(tmp_path / "deps.d"))
+    assert proc.returncode == 0, proc.stderr
+    rule = (tmp_path / "deps.d").read_text().splitlines()[0]
+    assert library.library_name("planar2r") in rule and "planar2r_dynamics.py" in rule
+
+
+def test_jax_and_casadi_values_bypass_the_library(tmp_path):
+    jnp = optional_module("jax.numpy", "jax")
+    casadi = optional_module("casadi", "casadi")
+    robot = ROBOTS[[p.stem for p in ROBOTS].index("planar2r")]
+    module = compiled_module(robot, tmp_path)
+    q = np.array([0.4, -0.7])
+    B = module.mass_matrix(q)
+    assert type(module.mass_matrix(jnp.asarray(q))).__module__.startswith("jax")
+    x = casadi.SX.sym("x", 2)
+    symbolic = module.mass_matrix(x)
+    assert isinstance(symbolic, casadi.SX)
+    assert np.allclose(np.array(casadi.Function("B", [x], [symbolic])(q)), B, rtol=1e-12)
