@@ -68,10 +68,18 @@ def assert_library_equals_numpy(module, seed, lead=(30,), **kwargs):
             module.use_library(False)
             with_numpy = np.asarray(function(*args, **kwargs))
             module.use_library(True)
-            assert with_library.shape == with_numpy.shape, name
-            scale = max(1.0, float(np.max(np.abs(with_numpy))))
-            err = float(np.max(np.abs(with_library - with_numpy)))
-            assert err <= RTOL * scale, f"{name} {shape}: {err:.2e} (scale {scale:.3g})"
+            values = [with_library]
+            if not shape and not kwargs:  # one state through <name>_one, whichever path the
+                # module takes for it (Python floats below its threshold)
+                spec = getattr(module, "_" + name.upper())
+                extra = (module.DEFAULT_PARAMS,) if len(spec.inputs) > len(args) else ()
+                single = spec.compiled((*args, *extra))
+                values.append(np.asarray(single).reshape(with_numpy.shape))
+            for value in values:
+                assert value.shape == with_numpy.shape, name
+                scale = max(1.0, float(np.max(np.abs(with_numpy))))
+                err = float(np.max(np.abs(value - with_numpy)))
+                assert err <= RTOL * scale, f"{name} {shape}: {err:.2e} (scale {scale:.3g})"
 
 
 @pytest.fixture(scope="module", params=robot_params())
@@ -81,6 +89,11 @@ def bundled(request, tmp_path_factory):
 
 def test_bundled_library_equals_numpy(bundled):
     assert_library_equals_numpy(bundled, 1)
+    chosen = {
+        name: getattr(bundled, "_" + name.upper()).single_c for name, _, _ in functions(bundled)
+    }
+    if bundled.DOF >= 6:  # both paths are taken (small robots' functions all stay in Python)
+        assert chosen["regressor"] and not chosen["potential_energy"], chosen
 
 
 def test_bundled_batches_through_the_library_equal_single_calls(bundled):

@@ -93,6 +93,10 @@ def sources(unit: CodeUnit, module_text: str) -> dict[str, str]:
             "library": library_name(unit.prefix),
             "library_id": module_id(module_text),
             "output_sizes": lambda f: output_sizes(unit.prefix, f),
+            "input_lengths": lambda f: [
+                f"{unit.prefix.upper()}_{'NUM_PARAMS' if a == 'params' else 'DOF'}"
+                for a in f.inputs
+            ],
         }
     )
     return {**files, names["batch"]: batch}
