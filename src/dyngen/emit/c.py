@@ -11,6 +11,7 @@ kernels reuse.
 from __future__ import annotations
 
 import heapq
+import math
 import re
 from collections.abc import Sequence
 from enum import Enum
@@ -267,6 +268,9 @@ def _order_statements(program: Program) -> tuple[Assign | Store, ...]:
             _postorder_rank(statements, reads, from_last_store, last_operand_first, largest_first)
         )
     orders = [_pressure_order(statements, reads, rank) for rank in ranks]
+    blocks = _recursion_blocks(statements)
+    if blocks is not None and len(statements) <= MANY_STATEMENTS:
+        orders.append(_pressure_order(statements, reads, ranks[1], blocks))
     best = min(orders, key=lambda order: _spill_count(order, reads))
     return _keep_sum_and_difference_products([statements[k] for k in best])
 
@@ -487,11 +491,49 @@ def _keep_sum_and_difference_products(
     return tuple(out)
 
 
+def _recursion_blocks(statements: Sequence[Assign | Store]) -> list[list[int]] | None:
+    """For a function whose outputs are two or more N × N matrices (N > 1), its stores
+    grouped by max(row, column), the largest first; otherwise None.
+
+    In a recursion over the tree that fills such matrices from the tips to the base (∂τ/∂q
+    and ∂τ/∂q̇: body k's step yields column k above the diagonal and row k left of it), the
+    group of k holds what body k's step yields, so scheduling the groups one after the other
+    (:func:`_pressure_order` with ``blocks``) follows the backward pass body by body, and
+    the values of one step die before the next one's are made. Measured (instructions per
+    call, one candidate more): ∂τ/∂(q, q̇) Panda 4003 -> 3953, PUMA 2073 -> 2031; for the
+    Christoffel matrix (one output) the Panda's went 2059 -> 2155, hence two outputs or more.
+    """
+    counts: dict[str, int] = {}
+    for s in statements:
+        if isinstance(s, Store):
+            counts[s.array] = counts.get(s.array, 0) + 1
+    sizes = {math.isqrt(c) for c in counts.values()}
+    if len(counts) < 2 or len(sizes) != 1 or any(math.isqrt(c) ** 2 != c for c in counts.values()):
+        return None
+    n = sizes.pop()
+    if n < 2:
+        return None
+    groups: dict[int, list[int]] = {}
+    for k, s in enumerate(statements):
+        if isinstance(s, Store):
+            row, column = divmod(s.index, n)
+            groups.setdefault(max(row, column), []).append(k)
+    return [groups[g] for g in sorted(groups, reverse=True)]
+
+
 def _pressure_order(
-    statements: Sequence[Assign | Store], operands: Sequence[list[Operand]], rank: Sequence[int]
+    statements: Sequence[Assign | Store],
+    operands: Sequence[list[Operand]],
+    rank: Sequence[int],
+    blocks: Sequence[Sequence[int]] | None = None,
 ) -> list[int]:
     """Statement indices in greedy register-pressure order (see :func:`statements`),
-    ties broken by ``rank``; a heap with lazily refreshed priorities, O(N log N)."""
+    ties broken by ``rank``; a heap with lazily refreshed priorities, O(N log N).
+
+    With ``blocks`` (groups of stores covering all of them), the groups are scheduled one
+    after the other: each time, greedily, the statements its stores need that are not yet
+    placed (what they need is known: every statement is needed by some store).
+    """
     n_assign = sum(1 for s in statements if isinstance(s, Assign))
     reads = [sorted(t for t in o if isinstance(t, int)) for o in operands]
     readers: dict[int, list[int]] = {}  # temp → statements reading it
@@ -507,26 +549,39 @@ def _pressure_order(
         frees = sum(1 for t in reads[k] if remaining[t] == 1)
         return creates - frees, rank[k], k
 
-    heap = [priority(k) for k in range(len(statements)) if missing[k] == 0]
-    heapq.heapify(heap)
+    wanted = [True] * len(statements)  # in the current block's cone
     out: list[int] = []
-    while heap:
-        entry = heapq.heappop(heap)
-        k = entry[-1]
-        if placed[k] or entry != priority(k):  # stale: a better entry was pushed
-            continue
-        placed[k] = True
-        out.append(k)
-        for t in reads[k]:
-            remaining[t] -= 1
-            if remaining[t] == 1:  # its last reader now frees it: a better priority
-                last = next(r for r in readers[t] if not placed[r])
-                if missing[last] == 0:
-                    heapq.heappush(heap, priority(last))
-        if k < n_assign:
-            for user in readers.get(k, ()):
-                missing[user] -= 1
-                if missing[user] == 0:
-                    heapq.heappush(heap, priority(user))
+    for block in [range(len(statements))] if blocks is None else blocks:
+        if blocks is not None:
+            wanted = [False] * len(statements)
+            stack = [k for k in block if not placed[k]]
+            while stack:
+                k = stack.pop()
+                if not wanted[k]:
+                    wanted[k] = True
+                    stack.extend(t for t in reads[k] if not placed[t] and not wanted[t])
+        heap = [
+            priority(k) for k in range(len(statements))
+            if wanted[k] and not placed[k] and missing[k] == 0
+        ]  # fmt: skip
+        heapq.heapify(heap)
+        while heap:
+            entry = heapq.heappop(heap)
+            k = entry[-1]
+            if placed[k] or entry != priority(k):  # stale: a better entry was pushed
+                continue
+            placed[k] = True
+            out.append(k)
+            for t in reads[k]:
+                remaining[t] -= 1
+                if remaining[t] == 1:  # its last reader now frees it: a better priority
+                    last = next(r for r in readers[t] if not placed[r])
+                    if missing[last] == 0 and wanted[last]:
+                        heapq.heappush(heap, priority(last))
+            if k < n_assign:
+                for user in readers.get(k, ()):
+                    missing[user] -= 1
+                    if missing[user] == 0 and wanted[user]:
+                        heapq.heappush(heap, priority(user))
     assert len(out) == len(statements), "the statements do not form a DAG"
     return out
