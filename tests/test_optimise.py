@@ -130,3 +130,42 @@ def test_statements_compute_what_the_program_computes_bit_for_bit(robot):
         assert split.keys() == trees.keys()
         for k, v in trees.items():
             assert split[k] == v or (math.isnan(v) and math.isnan(split[k])), (f.spec.name, k)
+
+
+def test_block_order_schedules_the_groups_one_after_the_other():
+    """Two 3 × 3 outputs built from a chain: grouped by max(row, column), the last first, and
+    the block order is a schedule (every temporary before its readers, each statement once)
+    in which no store of a group comes before one of an earlier group."""
+    from dyngen.emit.c import (
+        _operands,
+        _postorder_rank,
+        _pressure_order,
+        _recursion_blocks,
+        _split_for_registers,
+    )
+
+    g = ExprGraph()
+    x = [g.symbol(f"x{k}") for k in range(3)]
+    chain = [x[0] * x[1]]
+    for k in range(1, 3):
+        chain.append(chain[-1] * x[k] + x[k - 1])
+    a = [chain[max(r, c)] * x[min(r, c)] for r in range(3) for c in range(3)]
+    b = [chain[max(r, c)] + x[r] * x[c] for r in range(3) for c in range(3)]
+    program = schedule({"a": a, "b": b}, {"x": x})
+    assigns, stores = _split_for_registers(program.assigns, program.stores)
+    statements = [*assigns, *stores]
+    blocks = _recursion_blocks(statements)
+    assert blocks is not None and len(blocks) == 3
+    groups = [{max(divmod(statements[k].index, 3)) for k in block} for block in blocks]
+    assert groups == [{2}, {1}, {0}]
+    assert _recursion_blocks([*assigns, *stores[:9]]) is None  # one output: no groups
+    reads = [_operands(s.term, []) for s in statements]
+    order = _pressure_order(
+        statements, reads, _postorder_rank(statements, reads, *[False] * 3), blocks
+    )
+    assert sorted(order) == list(range(len(statements)))
+    position = {k: p for p, k in enumerate(order)}
+    for k, operands in enumerate(reads):
+        assert all(position[t] < position[k] for t in operands if isinstance(t, int))
+    store_groups = [max(divmod(statements[k].index, 3)) for k in order if k >= len(assigns)]
+    assert store_groups == sorted(store_groups, reverse=True)

@@ -35,6 +35,11 @@ pairings), 3294 and 4399. The world frame (Pinocchio's) was not built: it makes 
 V_i, A_i dense and needs every body's rotation to the base, so each pairing costs a full
 6-vector product. About 70% of the operations are per body (composites İ^C: ≈ 420,
 f^C for S_k ×* f^C_k: ≈ 440, the products Y_k A_k and B_k V_k: ≈ 470), 30% per pair.
+The C code is scheduled body by body (:func:`dyngen.emit.c._recursion_blocks`): 3953
+instructions instead of 4003. Tried and dropped: each entry dᵀτ_k/∂q_i = F·A + G·V written
+as one chain of fused products instead of a sum of dot products (same operations; 3961,
+PUMA 2031 -> 2068); the four force chains of a column built one after the other instead of
+in lockstep (the same C: the scheduler reorders them).
 """
 
 from __future__ import annotations

@@ -228,8 +228,10 @@ def statements(program: Program) -> tuple[Assign | Store, ...]:
        assignment creates one). Stores come as soon as they pay off.
     3. Ties in step 2 decide a great deal, and no one tie-break order suits every
        function, so seven are tried: graph order and six depth-first orders from the
-       stores (:func:`_postorder_rank`). The order kept is the one that makes a
-       machine with 16 floating-point registers store the fewest temporaries
+       stores (:func:`_postorder_rank`); for a function of two or more N × N outputs
+       (the derivatives), an eighth schedules the stores in groups, those of the last
+       row and column first (:func:`_recursion_blocks`). The order kept is the one that
+       makes a machine with 16 floating-point registers store the fewest temporaries
        (:func:`_spill_count`); ties go to the first.
     4. A product that only feeds p + q and p - q (or q - p) stays one product also in
        GNU C mode, where the FMA macro is the fused builtin: its later use is written
