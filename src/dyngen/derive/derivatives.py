@@ -32,7 +32,7 @@ from ..expr import Expr, ExprGraph, ancestors, derivative, operation_count, subs
 from ..kinematics import Symbols, joint_chain, joint_motion
 from . import Dynamics
 from .common import Reduction, SingularMassMatrix, factorise, solve_factorised
-from .grouping import grouped_bodies
+from .grouping import grouped_bodies, leaves_on_axis
 from .rnea_derivatives import rnea_derivatives
 
 Matrix = tuple[tuple[Expr, ...], ...]
@@ -54,7 +54,7 @@ def analytic_derivatives(
     (Gᵀ D G), with ∂τ_f/∂q̇ added on the diagonal."""
     robot, sym, graph = dynamics.robot, dynamics.symbols, dynamics.graph
     gravity = sym.vector(robot.gravity)
-    bodies = grouped_bodies(joint_chain(robot, sym), gravity)  # as :mod:`.recursive`'s τ
+    bodies = grouped_bodies(leaves_on_axis(joint_chain(robot, sym)), gravity)  # as recursive's τ
     q = sym.link_q
     motions = [joint_motion(graph, b, qi) for b, qi in zip(bodies, q, strict=True)]
     link_qdd = sym.link_qdd if qdd is None else _per_link(sym, qdd)

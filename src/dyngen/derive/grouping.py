@@ -23,8 +23,8 @@ from __future__ import annotations
 from collections.abc import Sequence
 from dataclasses import replace
 
-from ..kinematics import Body
-from ..linalg import ZERO3, Vec3, tmatvec
+from ..kinematics import Body, compose, trans
+from ..linalg import IDENTITY, ZERO3, Vec3, tmatvec
 from ..model import JointType
 from ..rigid_body import ZERO_INERTIA, SpatialInertia
 
@@ -71,3 +71,56 @@ def grouped_bodies(bodies: Sequence[Body], gravity: Vec3) -> list[Body]:
                 0.0, (hx, hy, 0.0), ((0.0,) * 3, (0.0,) * 3, (0.0, 0.0, inertia.inertia[2][2]))
             )
     return [replace(b, inertia=i) for b, i in zip(bodies, inertias, strict=True)]
+
+
+def _nonzeros(v: Vec3) -> int:
+    return sum(1 for x in v if not (isinstance(x, float | int) and x == 0))
+
+
+def leaves_on_axis(bodies: Sequence[Body]) -> list[Body]:
+    """The tree with each leaf body's joint frame slid along its joint axis to where the
+    axis passes nearest the parent's origin, when that leaves fewer non-zero entries in its
+    placement p; the same τ, B, C, G and U.
+
+    A body no other body hangs on (a leaf) places no frame but its own, so its origin O_j
+    may be any point of joint j's axis: ω_j and ω̇_j do not depend on it, and for a
+    revolute joint τ_j = n_j · z about any point of the axis (the force's moment about the
+    axis), for a prismatic one f_j · z. With a = E z the axis in the parent frame
+    (placement (E, p)) and s = p · a, the new origin O'_j = O_j − s z_j is at p' = p − s a in
+    the parent frame, p' ⊥ a, and the inertia about it is the same body seen from F'_j, in
+    which F_j has origin s z: I' = I.moved(1, s z) (h' = h + m s z, I'_O by the parallel
+    axis rule). The modified-DH d_j of a last link (the RTB Panda's flange, d_7 = 0.107 m,
+    p = (a_6, −d_7, 0)) then costs nothing: p' = (a_6, 0, 0).
+
+    Only constant placements whose p' has exact zeros the original lacks are changed (a
+    unit a along a coordinate axis: p' = p − s a cancels that entry exactly); otherwise
+    the body is left as it is.
+    """
+    has_child = {b.parent for b in bodies}
+    out = list(bodies)
+    for j, body in enumerate(bodies):
+        rot, pos = body.placement
+        axis = _constant((rot[0][2], rot[1][2], rot[2][2]))
+        p = _constant(pos)
+        if j in has_child or axis is None or p is None:
+            continue
+        s = sum(pk * ak for pk, ak in zip(p, axis, strict=True))
+        moved: Vec3 = (p[0] - s * axis[0], p[1] - s * axis[1], p[2] - s * axis[2])
+        if s == 0 or _nonzeros(moved) >= _nonzeros(pos):
+            continue
+        shift = (0.0, 0.0, s)
+        out[j] = replace(
+            body,
+            placement=(rot, moved),
+            to_link_frame=compose(trans(*shift), body.to_link_frame),
+            inertia=body.inertia.moved(IDENTITY, shift),
+        )
+    return out
+
+
+def _constant(v: Vec3) -> tuple[float, float, float] | None:
+    """v as floats when every entry is a number, else None (a runtime parameter)."""
+    x, y, z = v
+    if isinstance(x, float | int) and isinstance(y, float | int) and isinstance(z, float | int):
+        return float(x), float(y), float(z)
+    return None

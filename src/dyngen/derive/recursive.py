@@ -30,7 +30,7 @@ from ..model import JointType, Robot
 from ..rigid_body import ZERO_INERTIA, SpatialInertia, rotated_about_z
 from . import Dynamics, Method
 from .common import Reduction, forward_dynamics, friction_torques, kinetic_energy
-from .grouping import grouped_bodies
+from .grouping import grouped_bodies, leaves_on_axis
 
 
 def regressor(robot: Robot, sym: Symbols):
@@ -44,7 +44,7 @@ def derive(robot: Robot, sym: Symbols) -> Dynamics:
     coordinates (:func:`~dyngen.derive.common.to_coordinates`) where mimic joints follow others."""
     graph = sym.graph
     gravity_vector = sym.vector(robot.gravity)
-    ungrouped = joint_chain(robot, sym)
+    ungrouped = leaves_on_axis(joint_chain(robot, sym))
     bodies = grouped_bodies(ungrouped, gravity_vector)
     q, qd, qdd = sym.link_q, sym.link_qd, sym.link_qdd
     motions = [joint_motion(graph, b, qi) for b, qi in zip(bodies, q, strict=True)]
