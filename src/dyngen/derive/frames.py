@@ -32,7 +32,19 @@ from ..kinematics import (
     joint_frames,
     joint_motion,
 )
-from ..linalg import Z_AXIS, ZERO3, Vec3, cross, matvec, scale, tmatvec, vadd, vsub
+from ..linalg import (
+    Z_AXIS,
+    ZERO3,
+    Vec3,
+    cross,
+    matmul,
+    matvec,
+    scale,
+    tmatvec,
+    transpose,
+    vadd,
+    vsub,
+)
 from ..model import JointType, Robot
 
 
@@ -76,13 +88,14 @@ def frame_kinematics(robot: Robot, sym: Symbols, names: list[str]) -> list[Frame
         if name in index:
             link = index[name]
             pose: Transform = links[link]
-            offset = bodies[link].to_link_frame[1]
+            in_joint = bodies[link].to_link_frame
         else:
             frame = extra[name]
             link = frame.link
             attached: Transform = (frame.rotation, frame.translation)
             pose = attached if link < 0 else compose(links[link], attached)
-            offset = ZERO3 if link < 0 else compose(bodies[link].to_link_frame, attached)[1]
+            in_joint = attached if link < 0 else compose(bodies[link].to_link_frame, attached)
+        offset = ZERO3 if link < 0 else in_joint[1]
         rot, p = pose
         columns: list[tuple[Expr | float, ...]] = [(0.0,) * 6 for _ in range(robot.dof)]
         j = link
@@ -101,11 +114,7 @@ def frame_kinematics(robot: Robot, sym: Symbols, names: list[str]) -> list[Frame
             )
             j = bodies[j].parent
         jac = tuple(tuple(graph.lift(columns[k][r]) for k in range(robot.dof)) for r in range(6))
-        local_columns = []
-        for k in range(robot.dof):
-            v_k: Vec3 = tuple(jac[r][k] for r in range(3))  # type: ignore[assignment]
-            w_k: Vec3 = tuple(jac[r][k] for r in range(3, 6))  # type: ignore[assignment]
-            local_columns.append((*tmatvec(rot, v_k), *tmatvec(rot, w_k)))
+        local_columns = local_jacobian_columns(sym, bodies, link, in_joint)
         local = tuple(
             tuple(graph.lift(local_columns[k][r]) for k in range(robot.dof)) for r in range(6)
         )
@@ -114,6 +123,45 @@ def frame_kinematics(robot: Robot, sym: Symbols, names: list[str]) -> list[Frame
         homogeneous = (*rows, tuple(graph.lift(x) for x in (0.0, 0.0, 0.0, 1.0)))
         out.append(FrameKinematics(name, homogeneous, jac, local, jdot_qd))
     return out
+
+
+def local_jacobian_columns(
+    sym: Symbols, bodies: list[Body], link: int, in_joint: Transform
+) -> list[tuple[Operand, ...]]:
+    """The columns of the Jacobian in the frame's own axes, R_0Fᵀ J, by a pass from the
+    frame's link to the base in those axes, without R_0F or the base-axes Jacobian.
+
+    With (R_jF, r) the frame in joint frame j = ``link`` (``in_joint``), ^F R_j = R_jFᵀ and
+    d_j = ^F R_j r, the frame origin from o_j in frame axes; to the parent i of j, whose
+    frame holds F_j at (R, p) = (E Rz(q_j), p_j):
+        ^F R_i = ^F R_j Rᵀ,   d_i = d_j + ^F R_i p_j,
+    and joint j's column is [z × d_j; z] (revolute) or [z; 0] (prismatic) with z = ^F R_j's
+    third column, times the coordinate's multiplier; since R_0Fᵀ (z_j × (p − o_j)) =
+    (R_0Fᵀ z_j) × (R_0Fᵀ (p − o_j)), that is R_0Fᵀ J column for column. ^F R_j Rᵀ costs
+    the two columns Rz(q)ᵀ mixes (E of a DH row is a signed permutation, or few numbers),
+    where R_0Fᵀ J costs a full 3 × 3 product per column (Panda: 353 operations before).
+    """
+    columns: list[tuple[Operand, ...]] = [(0.0,) * 6 for _ in range(len(sym.q))]
+    if link < 0:
+        return columns
+    to_frame = transpose(in_joint[0])  # ^F R_j
+    d = matvec(to_frame, in_joint[1])
+    j = link
+    while True:
+        z: Vec3 = (to_frame[0][2], to_frame[1][2], to_frame[2][2])
+        revolute = bodies[j].joint is JointType.REVOLUTE
+        column = (*cross(z, d), *z) if revolute else (*z, *ZERO3)
+        k, multiplier, _ = sym.coordinates[j]
+        columns[k] = tuple(
+            c + (x if multiplier == 1.0 else multiplier * x)
+            for c, x in zip(columns[k], column, strict=True)
+        )
+        if bodies[j].parent < 0:
+            return columns
+        rot, pos = joint_motion(sym.graph, bodies[j], sym.link_q[j])
+        to_frame = matmul(to_frame, transpose(rot))
+        d = vadd(d, matvec(to_frame, pos))
+        j = bodies[j].parent
 
 
 def classical_acceleration(
