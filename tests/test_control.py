@@ -232,5 +232,33 @@ def test_named_frame_on_a_dh_robot(tmp_path):
             assert_close(pose, reference.frame_pose(name, q), 1e-13, f"pose {name}")
             (jac,) = lib.call(f"jacobian_{name}", [q], [(6, 6)])
             assert_close(jac, reference.frame_jacobian(name, q), 1e-12, f"J {name}")
+            (local,) = lib.call(f"jacobian_local_{name}", [q], [(6, 6)])
+            expected = reference.frame_jacobian_local(name, q)
+            assert_close(local, expected, 1e-12, f"J local {name}")
             (acc,) = lib.call(f"jacobian_dot_qd_{name}", [q, qd], [(6,)])
             assert_close(acc, reference.frame_jdot_qd(name, q, qd), 1e-8, f"Jdot qd {name}")
+
+
+@pytest.mark.parametrize("seed", [3, 4, 5])
+def test_local_jacobian_is_the_base_jacobian_in_frame_axes(seed):
+    """The local Jacobian's own pass (frame to base in the frame's axes) against R_0Fᵀ J of
+    the base-axes Jacobian, which the reference checks by differences, on random trees with
+    a mimic joint, prismatic joints, fixed links and arbitrary axes, for every link frame."""
+    import yaml
+
+    from dyngen.load import parse_robot
+    from dyngen.testing import random_robot_dict
+
+    rng = np.random.default_rng(seed)
+    data = random_robot_dict(rng, 5, "frames", mimic=True)
+    robot = parse_robot(yaml.safe_dump(data)).robot
+    dynamics = derive(robot, Method.RECURSIVE)
+    at = Graph(dynamics)
+    names = [robot.link_name(i) for i in range(len(robot.links))]
+    frames = frame_kinematics(robot, dynamics.symbols, names)
+    for q, _, _ in states(robot.dof, 2):
+        for frame in frames:
+            rot = at(frame.pose, q)[:3, :3]
+            jac = at(frame.jacobian, q)
+            expected = np.vstack([rot.T @ jac[:3], rot.T @ jac[3:]])
+            assert_close(at(frame.jacobian_local, q), expected, 1e-13, f"local {frame.name}")
