@@ -44,6 +44,7 @@ def derive(robot: Robot, sym: Symbols) -> Dynamics:
     coordinates (:func:`~dyngen.derive.common.to_coordinates`) where mimic joints follow others."""
     graph = sym.graph
     gravity_vector = sym.vector(robot.gravity)
+    # leaf frames slid along their axes (a last link's DH d costs nothing), then grouped
     ungrouped = leaves_on_axis(joint_chain(robot, sym))
     bodies = grouped_bodies(ungrouped, gravity_vector)
     q, qd, qdd = sym.link_q, sym.link_qd, sym.link_qdd
