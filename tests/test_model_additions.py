@@ -90,6 +90,12 @@ def test_friction_at_rest_and_each_side(bundled):
         np.array([0.0, -0.0, 1e-300, -1e-300, 2.0, -2.0]),
     ):
         assert_close(c_code.friction(qd), reference.friction(qd), 1e-13, f"friction at {qd}")
+        # τ and C q̇ + G + τ_f carry their own (nested) form of the same friction
+        q, qdd = np.linspace(-1.0, 1.0, 6), np.linspace(0.5, -0.5, 6)
+        tau = reference.inverse_dynamics(q, qd, qdd)
+        assert_close(c_code.inverse_dynamics(q, qd, qdd), tau, 1e-7, f"tau at {qd}")
+        bias = reference.inverse_dynamics(q, qd, np.zeros(6))
+        assert_close(c_code.bias_torques(q, qd), bias, 1e-7, f"bias at {qd}")
     assert np.array_equal(c_code.friction(np.zeros(6)), np.zeros(6))
 
 

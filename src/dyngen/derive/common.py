@@ -10,10 +10,14 @@ from ..kinematics import Symbols
 from ..model import Robot
 
 
-def friction_torques(robot: Robot, sym: Symbols) -> tuple[Expr, ...]:
+def friction_torques(robot: Robot, sym: Symbols, nested: bool = False) -> tuple[Expr, ...]:
     """τ_f,i = F_v q̇ + F_c⁺ [q̇ > 0] − F_c⁻ [q̇ < 0], written with s = sign(q̇) as
 
-    τ_f,i = F_v q̇ + ½(F_c⁺ + F_c⁻) s + ½(F_c⁺ − F_c⁻) s²   (zero at q̇ = 0).
+    τ_f,i = F_v q̇ + ½(F_c⁺ + F_c⁻) s + ½(F_c⁺ − F_c⁻) s²   (zero at q̇ = 0),
+
+    or, ``nested``, as F_v q̇ + s (½(F_c⁺ + F_c⁻) + ½(F_c⁺ − F_c⁻) s): one operation fewer
+    per joint with asymmetric Coulomb friction, and nodes of its own, so that each form keeps
+    its own place in the graph's build order (the C scheduler's first candidate order).
     """
     g = sym.graph
     out = []
@@ -29,7 +33,11 @@ def friction_torques(robot: Robot, sym: Symbols) -> tuple[Expr, ...]:
             sym.value(f.coulomb_negative),
         )
         s = g.sign(qd)
-        out.append(g.mul(fv, qd) + g.mul(0.5 * (fp + fn), s) + g.mul(0.5 * (fp - fn), g.mul(s, s)))
+        mean, half_difference = 0.5 * (fp + fn), 0.5 * (fp - fn)
+        if nested:
+            out.append(g.mul(fv, qd) + g.mul(s, g.add(mean, g.mul(half_difference, s))))
+        else:
+            out.append(g.mul(fv, qd) + g.mul(mean, s) + g.mul(half_difference, g.mul(s, s)))
     return tuple(out)
 
 

@@ -67,9 +67,13 @@ def derive(robot: Robot, sym: Symbols) -> Dynamics:
     _, potential = gravity_and_potential(graph, ungrouped, motions, gravity_vector)
     b = reduce.matrix(crba(graph, bodies, motions, q))
     # built last: the scheduler's graph order then tests the signs of q̇ (branches) where
-    # they are used, not before everything else (PUMA forward dynamics: 943 -> 863 instructions)
+    # they are used, not before everything else (PUMA forward dynamics: 943 -> 863 instructions).
+    # τ and C q̇ + G + τ_f take the nested form, which the forward dynamics and its
+    # derivatives schedule worse (PUMA, instructions per call: τ 625 -> 612, bias 534 -> 532;
+    # the nested form everywhere would cost forward dynamics 25 more, ∂q̈ 23 more)
     friction = friction_torques(robot, sym)
-    tau = tuple(t + f for t, f in zip(rigid_tau, friction, strict=True))
+    nested = friction_torques(robot, sym, nested=True)
+    tau = tuple(t + f for t, f in zip(rigid_tau, nested, strict=True))
     rhs = tuple(t - h - f for t, h, f in zip(sym.tau, bias, friction, strict=True))
     return Dynamics(
         robot=robot,
@@ -83,7 +87,7 @@ def derive(robot: Robot, sym: Symbols) -> Dynamics:
         gravity=gravity,
         friction=friction,
         inverse_dynamics=tau,
-        bias_torques=tuple(h + f for h, f in zip(bias, friction, strict=True)),
+        bias_torques=tuple(h + f for h, f in zip(bias, nested, strict=True)),
         forward_dynamics=forward_dynamics(graph, b, rhs),
         kinetic_energy=kinetic_energy(graph, b, sym.qd),
         potential_energy=potential,
