@@ -30,7 +30,7 @@ from ..model import JointType, Robot
 from ..rigid_body import ZERO_INERTIA, SpatialInertia, rotated_about_z
 from . import Dynamics, Method
 from .common import Reduction, forward_dynamics, friction_torques, kinetic_energy
-from .grouping import grouped_bodies
+from .grouping import grouped_bodies, leaves_on_axis
 
 
 def regressor(robot: Robot, sym: Symbols):
@@ -44,7 +44,8 @@ def derive(robot: Robot, sym: Symbols) -> Dynamics:
     coordinates (:func:`~dyngen.derive.common.to_coordinates`) where mimic joints follow others."""
     graph = sym.graph
     gravity_vector = sym.vector(robot.gravity)
-    ungrouped = joint_chain(robot, sym)
+    # leaf frames slid along their axes (a last link's DH d costs nothing), then grouped
+    ungrouped = leaves_on_axis(joint_chain(robot, sym))
     bodies = grouped_bodies(ungrouped, gravity_vector)
     q, qd, qdd = sym.link_q, sym.link_qd, sym.link_qdd
     motions = [joint_motion(graph, b, qi) for b, qi in zip(bodies, q, strict=True)]
@@ -66,9 +67,13 @@ def derive(robot: Robot, sym: Symbols) -> Dynamics:
     _, potential = gravity_and_potential(graph, ungrouped, motions, gravity_vector)
     b = reduce.matrix(crba(graph, bodies, motions, q))
     # built last: the scheduler's graph order then tests the signs of q̇ (branches) where
-    # they are used, not before everything else (PUMA forward dynamics: 943 -> 863 instructions)
+    # they are used, not before everything else (PUMA forward dynamics: 943 -> 863 instructions).
+    # τ and C q̇ + G + τ_f take the nested form, which the forward dynamics and its
+    # derivatives schedule worse (PUMA, instructions per call: τ 625 -> 612, bias 534 -> 532;
+    # the nested form everywhere would cost forward dynamics 25 more, ∂q̈ 23 more)
     friction = friction_torques(robot, sym)
-    tau = tuple(t + f for t, f in zip(rigid_tau, friction, strict=True))
+    nested = friction_torques(robot, sym, nested=True)
+    tau = tuple(t + f for t, f in zip(rigid_tau, nested, strict=True))
     rhs = tuple(t - h - f for t, h, f in zip(sym.tau, bias, friction, strict=True))
     return Dynamics(
         robot=robot,
@@ -82,7 +87,7 @@ def derive(robot: Robot, sym: Symbols) -> Dynamics:
         gravity=gravity,
         friction=friction,
         inverse_dynamics=tau,
-        bias_torques=tuple(h + f for h, f in zip(bias, friction, strict=True)),
+        bias_torques=tuple(h + f for h, f in zip(bias, nested, strict=True)),
         forward_dynamics=forward_dynamics(graph, b, rhs),
         kinetic_energy=kinetic_energy(graph, b, sym.qd),
         potential_energy=potential,
