@@ -27,6 +27,11 @@ if TYPE_CHECKING:
 TEMPLATES = (("numpy/dynamics.py.j2", "{prefix}_dynamics.py"),)
 
 
+def module_name(prefix: str) -> str:
+    """The module's file name."""
+    return TEMPLATES[0][1].format(prefix=prefix)
+
+
 def _sizes(dof: int, standard: int, base: int) -> dict[str, tuple[int, str]]:
     """Per output kind: its element count and the NumPy shape of one state's value (source)."""
     return {
@@ -93,11 +98,16 @@ def context(unit: CodeUnit) -> dict[str, Any]:
 def render(target: Target, unit: CodeUnit) -> dict[str, str]:
     """File name → content of the module."""
     from . import environment
+    from .library import DEFAULT_SUFFIX, ID_PLACEHOLDER, SUFFIXES, library_stem, module_id
 
     env = environment()
     variables = context(unit)
+    variables["library_stem"] = library_stem(unit.prefix)  # the module adds its platform's suffix
+    variables["library_suffixes"] = (SUFFIXES, DEFAULT_SUFFIX)
+    variables["library_id"] = ID_PLACEHOLDER
     env.filters["literal"] = variables["literal"]
-    return {
-        name.format(prefix=unit.prefix): env.get_template(template).render(variables)
-        for template, name in TEMPLATES
-    }
+    files = {}
+    for template, name in TEMPLATES:
+        text = env.get_template(template).render(variables)
+        files[name.format(prefix=unit.prefix)] = text.replace(ID_PLACEHOLDER, module_id(text))
+    return files
