@@ -149,10 +149,12 @@ def test_nolibm_instructions_do_not_depend_on_the_angle(robot, tmp_path):
     """--trig nolibm in float on the target: every function executes the same number of
     instructions at q = 0.3 + 0.1 i rad, at q = 2e5 + i (beyond the fast range, where the
     inline sincos calls libm) and at q = 1e30 (1 + 0.1 i), at the largest floats, and at a
-    mix of tiny, negative, huge, infinite and NaN angles. -icount counts 100 calls in SysTick
-    ticks of about 40 instructions, so a difference of one instruction per call is 2.5 ticks;
-    the tolerance of 0.5 instructions per call (one tick either way, the timer's phase)
-    leaves equal integer counts as the only possibility."""
+    mix of tiny, negative, huge, infinite and NaN angles. -icount counts 1000 calls in SysTick
+    ticks of about 40 instructions: each timing is within 2 ticks (the timer's phase at both
+    ends of the calls and of the empty calls subtracted), so two timings of equal counts differ
+    by at most 4 ticks, 0.16 instructions per call, and one instruction per call more shows as
+    at least 0.84; the tolerance of 0.5 tells them apart. (With 100 calls, as the other timings
+    take, the same phase error is 1.6 instructions per call: this test failed now and then.)"""
     require_tools(harness.missing_tools())
     path = ROOT / "robots" / f"{robot}.yaml"
     run_generate(path, tmp_path, "--target", "c", "--precision", "float", "--trig", "nolibm")
@@ -168,7 +170,9 @@ def test_nolibm_instructions_do_not_depend_on_the_angle(robot, tmp_path):
         mix[:dof],
     ]
     states = [{**base, "q": harness.round_inputs(q, "float")} for q in angles]
-    driver = harness.driver_source(robot, "float", prototypes, states, tuple(range(len(states))))
+    driver = harness.driver_source(
+        robot, "float", prototypes, states, tuple(range(len(states))), calls=1000
+    )
     elf = harness.build(tmp_path, robot, driver, CORTEX_M4F_FLAGS, ("DYN_TIME",))
     t = harness.timings(harness.run(elf, timeout=120))
     for f in prototypes:

@@ -102,6 +102,7 @@ def driver_source(
     functions: list[Prototype],
     states: list[dict[str, list[float]]],
     timed_states: tuple[int, ...] = (),
+    calls: int = TIMED_CALLS,
 ) -> str:
     """C source of the target program.
 
@@ -109,7 +110,9 @@ def driver_source(
     DYN_RESULTS prints ``R <function> <state> <bits>...``; DYN_TIME prints the calibration
     ``C <ticks of NOP_LOOP iterations>``, ``E <state> <ticks of K empty calls>`` and per function
     and timed state ``T <function> <state> <ticks of K calls> <stack bytes>``; DYN_TRACE calls
-    each function once at state 0 (for an execution trace).
+    each function once at state 0 (for an execution trace). ``calls``: K, printed first as
+    ``K <calls>`` for :func:`timings` (more calls resolve finer: ±2 ticks of 40 instructions
+    per timing, the empty calls' subtracted, are ±80/K instructions per call).
     """
     arrays = sorted({name for f in functions for name, _ in f.inputs})
     out_len = max([f.output_length or 1 for f in functions] + [1])
@@ -122,7 +125,7 @@ def driver_source(
         f'#include "{prefix}_dynamics.h"',
         "",
         f"#define NSTATES {len(states)}",
-        f"#define K {TIMED_CALLS}",
+        f"#define K {calls}",
         f"static {real} out[{out_len}];",
         f"static volatile {real} sink;",
     ]
@@ -166,9 +169,9 @@ def driver_source(
         "",
         "int main(void)",
         "{",
-        "    int s;",
+        "    int s, t;",
         "    uint32_t t0, t1, k;",
-        "    (void)s; (void)t0; (void)t1; (void)k; (void)empty;",
+        "    (void)s; (void)t; (void)t0; (void)t1; (void)k; (void)empty;",
         "    (void)stack_pointer; (void)print_bits;",
         "#ifdef DYN_TIME",
         "    SYST_RVR = 0xFFFFFFu; SYST_CVR = 0u; SYST_CSR = 5u; /* processor clock, no interrupt */",
@@ -176,6 +179,7 @@ def driver_source(
         "    t0 = SYST_CVR;",
         '    __asm__ volatile("1: subs %0, %0, #1\\n\\tbne 1b" : "+r"(k));',
         "    t1 = SYST_CVR;",
+        '    printf("K %d\\n", K);',
         '    printf("C %lu\\n", (unsigned long)((t0 - t1) & 0xFFFFFFu));',
         "#endif",
     ]
@@ -197,30 +201,38 @@ def driver_source(
         else:
             lines.append(f'        out[0] = sink; printf("R {f.name} %d", s); print_bits(out, 1);')
     lines += ["    }", "#endif", "#ifdef DYN_TIME"]
-    for s in timed_states:
+    # one loop over the timed states, read at run time: each function's timed loop is then
+    # one piece of code for every state (unrolled per state, gcc compiled some loops one
+    # instruction longer than others, which read as the function's own time)
+    if timed_states:
+        listed = ", ".join(str(s) for s in timed_states)
         lines += [
-            "    t0 = SYST_CVR;",
-            "    for (k = 0; k < K; ++k) empty(in_q[0], in_q[0], in_q[0], out);",
-            "    t1 = SYST_CVR;",
-            f'    printf("E {s} %lu\\n", (unsigned long)((t0 - t1) & 0xFFFFFFu));',
+            f"    for (t = 0; t < {len(timed_states)}; ++t) {{",
+            f"        static const int timed[{len(timed_states)}] = {{ {listed} }};",
+            "        s = timed[t];",
+            "        t0 = SYST_CVR;",
+            "        for (k = 0; k < K; ++k) empty(in_q[s], in_q[s], in_q[s], out);",
+            "        t1 = SYST_CVR;",
+            '        printf("E %d %lu\\n", s, (unsigned long)((t0 - t1) & 0xFFFFFFu));',
         ]
         for f in functions:
             lines += [
-                "    {",
-                "        const uintptr_t sp = stack_pointer() & ~(uintptr_t)7u;",
-                f"        uint32_t *const low = (uint32_t *)(sp - {STACK_PAINT}u);",
-                "        uint32_t used, *p;",
-                "        for (p = low; p < (uint32_t *)sp; ++p) *p = 0xdeadbeefu; /* in main: no frame */",
-                f"        {call(f, str(s))}",
-                "        for (p = low; p < (uint32_t *)sp && *p == 0xdeadbeefu; ++p) {}",
-                "        used = (uint32_t)(sp - (uintptr_t)p);",
-                "        t0 = SYST_CVR;",
-                f"        for (k = 0; k < K; ++k) {call(f, str(s))}",
-                "        t1 = SYST_CVR;",
-                f'        printf("T {f.name} {s} %lu %lu\\n", '
+                "        {",
+                "            const uintptr_t sp = stack_pointer() & ~(uintptr_t)7u;",
+                f"            uint32_t *const low = (uint32_t *)(sp - {STACK_PAINT}u);",
+                "            uint32_t used, *p;",
+                "            for (p = low; p < (uint32_t *)sp; ++p) *p = 0xdeadbeefu; /* in main: no frame */",
+                f"            {call(f, 's')}",
+                "            for (p = low; p < (uint32_t *)sp && *p == 0xdeadbeefu; ++p) {}",
+                "            used = (uint32_t)(sp - (uintptr_t)p);",
+                "            t0 = SYST_CVR;",
+                f"            for (k = 0; k < K; ++k) {call(f, 's')}",
+                "            t1 = SYST_CVR;",
+                f'            printf("T {f.name} %d %lu %lu\\n", s, '
                 "(unsigned long)((t0 - t1) & 0xFFFFFFu), (unsigned long)used);",
-                "    }",
+                "        }",
             ]
+        lines.append("    }")
     lines += ["#endif", "#ifdef DYN_TRACE"]
     lines += [f"    {call(f, '0')}" for f in functions]
     lines += ["#endif", "    return 0;", "}", ""]
@@ -317,10 +329,12 @@ def timings(stdout: str) -> dict[tuple[str, int], Timing]:
 
     Ticks per instruction come from the calibration loop (2 instructions an iteration); the
     K empty calls' ticks (loop, argument set-up, call and return) are subtracted."""
-    nop, empty, found = None, {}, {}
+    nop, empty, found, calls = None, {}, {}, TIMED_CALLS
     for line in stdout.splitlines():
         parts = line.split()
-        if parts[:1] == ["C"]:
+        if parts[:1] == ["K"]:
+            calls = int(parts[1])
+        elif parts[:1] == ["C"]:
             nop = int(parts[1])
         elif parts[:1] == ["E"]:
             empty[int(parts[1])] = int(parts[2])
@@ -328,7 +342,7 @@ def timings(stdout: str) -> dict[tuple[str, int], Timing]:
             assert nop, "no calibration line"
             per_tick = 2 * NOP_LOOP / nop
             name, state, ticks, stack = parts[1], int(parts[2]), int(parts[3]), int(parts[4])
-            found[(name, state)] = Timing((ticks - empty[state]) * per_tick / TIMED_CALLS, stack)
+            found[(name, state)] = Timing((ticks - empty[state]) * per_tick / calls, stack)
     return found
 
 
