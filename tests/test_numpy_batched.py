@@ -61,7 +61,7 @@ def functions(module):
     for value in vars(module).values():
         if isinstance(value, module._Function):
             public = getattr(module, value.name)
-            names = [p for p in inspect.signature(public).parameters if p != "params"]
+            names = [p for p in inspect.signature(public).parameters if p not in ("params", "out")]
             out.append((value.name, joined(public), names))
     assert len(out) >= 10, [name for name, _, _ in out]
     return out

@@ -9,6 +9,7 @@ its module is refused, a compiler that fails leaves nothing behind.
 
 from __future__ import annotations
 
+import inspect
 import os
 import re
 import subprocess
@@ -25,7 +26,7 @@ from conftest import (
     require_tool,
     robot_params,
 )
-from test_numpy_batched import assert_equal_to_loop, check_batches, functions, loop, states
+from test_numpy_batched import check_batches, functions, states
 
 from dyngen.emit import library
 from dyngen.load import load_robot
@@ -149,14 +150,7 @@ def test_random_robot_with_everything(convention, tmp_path):
     assert_library_equals_numpy(module, 5)
     params = module.DEFAULT_PARAMS * rng.uniform(0.5, 1.5, (12, len(module.PARAM_NAMES)))
     assert_library_equals_numpy(module, 6, lead=(12,), params=params)
-    for name, function, names in functions(module):  # the pairs stacked on a last axis
-        args = states(rng, module, names, (3, 5))
-
-        def stacked(*a, f=function):
-            value = f(*a)
-            return np.stack(value, axis=-1) if isinstance(value, tuple) else np.asarray(value)
-
-        assert_equal_to_loop(stacked(*args), loop(stacked, args, (3, 5)), name)
+    check_batches(module, 7)  # the pairs too (joined by test_numpy_batched.functions)
 
 
 def test_a_library_of_another_module_is_refused(tmp_path):
@@ -278,7 +272,51 @@ def test_jax_and_casadi_values_bypass_the_library(tmp_path):
     q = np.array([0.4, -0.7])
     B = module.mass_matrix(q)
     assert type(module.mass_matrix(jnp.asarray(q))).__module__.startswith("jax")
+    with pytest.raises(ValueError, match="mass_matrix: out= takes NumPy arrays, not JAX or CasADi"):
+        module.mass_matrix(jnp.asarray(q), out=np.empty((2, 2)))
     x = casadi.SX.sym("x", 2)
     symbolic = module.mass_matrix(x)
     assert isinstance(symbolic, casadi.SX)
     assert np.allclose(np.array(casadi.Function("B", [x], [symbolic])(q)), B, rtol=1e-12)
+
+
+@pytest.mark.parametrize("with_library", [True, False], ids=["library", "numpy"])
+def test_out_receives_the_result_in_place(with_library, tmp_path):
+    """out=: the result written into a preallocated array (the library writes straight into
+    it; NumPy computes and copies), the same values as without it; a wrong array is refused
+    with its shape named; functions returning tuples take no out."""
+    robot = ROBOTS[[p.stem for p in ROBOTS].index("cylindrical3")]
+    module = compiled_module(robot, tmp_path)
+    module.use_library(with_library)
+    rng = np.random.default_rng(8)
+    n = module.DOF
+    for name, _, names in functions(module):
+        function = getattr(module, name)
+        if "out" not in inspect.signature(function).parameters:
+            assert isinstance(function(*states(rng, module, names, ())), tuple), name
+            continue
+        for lead in ((), (4,), (2, 3)):
+            args = states(rng, module, names, lead)
+            expected = np.asarray(function(*args))
+            out = np.full(expected.shape, np.nan)
+            assert function(*args, out=out) is out, name
+            assert np.array_equal(out, expected), name
+    q = rng.uniform(-1, 1, (5, n))
+    for wrong, why in (
+        (
+            np.empty((5, n, n + 1)),
+            rf"shape \(5, {n}, {n}\); got float64 of shape \(5, {n}, {n + 1}\)",
+        ),
+        (np.empty((5, n, n), dtype=np.float32), ".*got float32"),
+        (np.empty((5, n, 2 * n))[:, :, ::2], ".*not C-contiguous"),
+        ([[0.0] * n] * n, ".*got a list"),
+    ):
+        with pytest.raises(
+            ValueError,
+            match="mass_matrix: out must be a writeable C-contiguous float64 array of " + why,
+        ):
+            module.mass_matrix(q, out=wrong)
+    frozen = np.empty((5, n, n))
+    frozen.flags.writeable = False
+    with pytest.raises(ValueError, match="read-only"):
+        module.mass_matrix(q, out=frozen)
