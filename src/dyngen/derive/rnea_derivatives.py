@@ -48,12 +48,81 @@ from collections.abc import Sequence
 
 from ..expr import Expr, ExprGraph, Operand
 from ..kinematics import Body, Transform
-from ..linalg import Z_AXIS, ZERO3, Vec3, cross, dot, scale, tmatvec, vadd, vsub
+from ..linalg import Z_AXIS, ZERO3, Vec3, cross, dot, matvec, scale, tmatvec, vadd, vsub
+from ..linalg import _add as _add_op
+from ..linalg import _mul as _mul_op
+from ..linalg import _sub as _sub_op
 from ..model import JointType
-from ..rigid_body import ZERO_INERTIA
-from .recursive import Spatial, _apply, _inertia_rate, _to_parent, _transport
+from ..rigid_body import ZERO_INERTIA, SpatialInertia
+from .recursive import Spatial, _apply, _inertia_rate, _to_parent
 
 Matrix = tuple[tuple[Expr, ...], ...]
+
+
+Product = tuple[bool, Operand, Operand]  # (subtract?, a, b): ∓ a·b, a term of a sum
+
+
+def _chain(heads: Sequence[Operand], products: Sequence[Product]) -> Operand:
+    """Σ heads ± Σ a·b as one chain ((h + a₁b₁) + a₂b₂) + ⋯: each product is fused with
+    the sum before it (a·b + c), none summed as a separate dot product."""
+    total: Operand = 0.0
+    for h in heads:
+        total = _add_op(total, h)
+    for minus, a, b in sorted(products, key=lambda t: t[0]):  # additions first
+        term = _mul_op(a, b)
+        total = _sub_op(total, term) if minus else _add_op(total, term)
+    return total
+
+
+def _cross_products(u: Vec3, v: Vec3) -> list[list[Product]]:
+    """u × v as products per component."""
+    return [
+        [(False, u[(r + 1) % 3], v[(r + 2) % 3]), (True, u[(r + 2) % 3], v[(r + 1) % 3])]
+        for r in range(3)
+    ]
+
+
+def _apply_products(inertia: SpatialInertia, motion: Spatial) -> list[list[Product]]:
+    """I (a, b) = (I_O a + h × b, m b + a × h) as products per component."""
+    a, b = motion
+    h, i_o = inertia.first_moment, inertia.inertia
+    h_b, a_h = _cross_products(h, b), _cross_products(a, h)
+    moment = [[(False, i_o[r][c], a[c]) for c in range(3)] + h_b[r] for r in range(3)]
+    force = [[(False, inertia.mass, b[r])] + a_h[r] for r in range(3)]
+    return moment + force
+
+
+def _force_cross_products(m: Spatial, f: Spatial) -> list[list[Product]]:
+    """m ×* f = (ω × n + u × f, ω × f) as products per component."""
+    wn, uf, wf = (
+        _cross_products(m[0], f[0]),
+        _cross_products(m[1], f[1]),
+        _cross_products(m[0], f[1]),
+    )
+    return [wn[r] + uf[r] for r in range(3)] + wf
+
+
+def _chained(heads: Spatial | None, *parts: list[list[Product]]) -> Spatial:
+    """A 6-vector: heads (or 0) plus the products of every part, one chain per component."""
+    out = [
+        _chain(
+            [] if heads is None else [heads[r // 3][r % 3]],
+            [t for part in parts for t in part[r]],
+        )
+        for r in range(6)
+    ]
+    return (out[0], out[1], out[2]), (out[3], out[4], out[5])
+
+
+def _transport_chained(force: Spatial, motion: Transform) -> Spatial:
+    """(R n + p × R f, R f) as :func:`.recursive._transport`, the moment one chain of products."""
+    rot, pos = motion
+    f = matvec(rot, force[1])
+    p_f = _cross_products(pos, f)
+    n = tuple(
+        _chain([], [(False, rot[r][c], force[0][c]) for c in range(3)] + p_f[r]) for r in range(3)
+    )
+    return n, f  # type: ignore[return-value]
 
 
 def _motion_to_child(motion: Spatial, transform: Transform) -> Spatial:
@@ -142,28 +211,30 @@ def rnea_derivatives(
         v = velocity[k]
         own = body.inertia
         momentum = _apply(own, v)
-        force = _add(_apply(own, accel[k]), _force_cross(v, momentum))
+        own_products = _apply_products(own, accel[k]), _force_cross_products(v, momentum)
         composite = composites[k] + own
         rate = rates[k] + _inertia_rate(own, v[0], v[1])
         momentum = _add(momenta[k], momentum)
-        force = _add(forces[k], force)
+        force = _chained(forces[k], *own_products)
         s = _axis(body)
-
-        def b_times(m: Spatial) -> Spatial:  # B_k m = İ^C m + m ×* ℓ^C
-            return _add(_apply(rate, m), _force_cross(m, momentum))  # noqa: B023
 
         rate_s = _apply(rate, s)
         s_cross_l = _force_cross(s, momentum)
         f_k = _apply(composite, s)
         g_k = _sub(rate_s, s_cross_l)
-        p_k = _add(_add(b_times(v_cols[k]), _apply(composite, a_cols[k])), _force_cross(s, force))
-        q_k = _add(_add(rate_s, s_cross_l), _scaled(2.0, _apply(composite, v_cols[k])))
+        p_k = _chained(
+            _force_cross(s, force),
+            _apply_products(rate, v_cols[k]),
+            _force_cross_products(v_cols[k], momentum),
+            _apply_products(composite, a_cols[k]),
+        )
+        q_k = _chained(_add(rate_s, s_cross_l), _apply_products(composite, _scaled(2.0, v_cols[k])))
         d_dq[k][k] = _along_axis(body, p_k)
         d_dqd[k][k] = _along_axis(body, q_k)
         child, i = k, body.parent
         while i >= 0:  # up the tree: the entries of every ancestor i of k
             up = motions[child]
-            f_k, g_k, p_k, q_k = (_transport(x, up) for x in (f_k, g_k, p_k, q_k))
+            f_k, g_k, p_k, q_k = (_transport_chained(x, up) for x in (f_k, g_k, p_k, q_k))
             above = bodies[i]
             d_dq[i][k] = _along_axis(above, p_k)
             d_dqd[i][k] = _along_axis(above, q_k)
@@ -175,8 +246,8 @@ def rnea_derivatives(
             up = motions[k]
             composites[p] = composites[p] + _to_parent(graph, body, up, sym_q[k], composite)
             rates[p] = rates[p] + _to_parent(graph, body, up, sym_q[k], rate)
-            momenta[p] = _add(momenta[p], _transport(momentum, up))
-            forces[p] = _add(forces[p], _transport(force, up))
+            momenta[p] = _add(momenta[p], _transport_chained(momentum, up))
+            forces[p] = _add(forces[p], _transport_chained(force, up))
 
     def lifted(m: list[list[Operand]]) -> Matrix:
         return tuple(tuple(graph.lift(x) for x in row) for row in m)
