@@ -125,6 +125,11 @@ def _transport_chained(force: Spatial, motion: Transform) -> Spatial:
     return n, f  # type: ignore[return-value]
 
 
+def _pair_products(f: Spatial, m: Spatial) -> list[Product]:
+    """fᵀ m = n·ω + f·u as products."""
+    return [(False, f[j][r], m[j][r]) for j in range(2) for r in range(3)]
+
+
 def _motion_to_child(motion: Spatial, transform: Transform) -> Spatial:
     """ᵏX_λ m: ω' = Rᵀ ω, u' = Rᵀ (u + ω × p) for x_parent = R x_child + p."""
     rot, pos = transform
@@ -238,8 +243,8 @@ def rnea_derivatives(
             above = bodies[i]
             d_dq[i][k] = _along_axis(above, p_k)
             d_dqd[i][k] = _along_axis(above, q_k)
-            d_dq[k][i] = _pair(f_k, a_cols[i]) + _pair(g_k, v_cols[i])
-            d_dqd[k][i] = 2.0 * _pair(f_k, v_cols[i]) + _along_axis(above, g_k)
+            d_dq[k][i] = _chain([], _pair_products(f_k, a_cols[i]) + _pair_products(g_k, v_cols[i]))
+            d_dqd[k][i] = _chain([_along_axis(above, g_k)], _pair_products(f_k, _scaled(2.0, v_cols[i])))
             child, i = i, above.parent
         p = body.parent
         if p >= 0:
