@@ -54,7 +54,7 @@ from ..linalg import _mul as _mul_op
 from ..linalg import _sub as _sub_op
 from ..model import JointType
 from ..rigid_body import ZERO_INERTIA, SpatialInertia
-from .recursive import Spatial, _apply, _inertia_rate, _to_parent
+from .recursive import Spatial, _apply, _to_parent
 
 Matrix = tuple[tuple[Expr, ...], ...]
 
@@ -128,6 +128,29 @@ def _transport_chained(force: Spatial, motion: Transform) -> Spatial:
 def _pair_products(f: Spatial, m: Spatial) -> list[Product]:
     """fᵀ m = n·ω + f·u as products."""
     return [(False, f[j][r], m[j][r]) for j in range(2) for r in range(3)]
+
+
+def _inertia_rate_chained(inertia: SpatialInertia, v: Spatial, h_rate: Vec3) -> SpatialInertia:
+    """İ = v ×* I − I v× as :func:`.recursive._inertia_rate`, with ḣ = m u + ω × h given (the
+    force part of I v) and each entry of İ_O one chain of products: with W = ω× I_O,
+    İ_O,rc = W_rc + W_cr − u_r h_c − u_c h_r (r ≠ c), İ_O,rr = 2 (W_rr + Σ_{j≠r} u_j h_j)."""
+    omega, u = v
+    h, i_o = inertia.first_moment, inertia.inertia
+
+    def w(r: int, c: int) -> list[Product]:  # (ω × I_O column c)_r
+        return [
+            (False, omega[(r + 1) % 3], i_o[(r + 2) % 3][c]),
+            (True, omega[(r + 2) % 3], i_o[(r + 1) % 3][c]),
+        ]
+
+    rows: list[list[Operand]] = [[0.0] * 3 for _ in range(3)]
+    for r in range(3):
+        others = [(False, u[j], h[j]) for j in range(3) if j != r]
+        rows[r][r] = _mul_op(2.0, _chain([], w(r, r) + others))
+        for c in range(r + 1, 3):
+            shift = [(True, u[r], h[c]), (True, u[c], h[r])]
+            rows[r][c] = rows[c][r] = _chain([], w(r, c) + w(c, r) + shift)
+    return SpatialInertia(0.0, h_rate, tuple(tuple(row) for row in rows))  # type: ignore[arg-type]
 
 
 def _motion_to_child(motion: Spatial, transform: Transform) -> Spatial:
@@ -215,10 +238,10 @@ def rnea_derivatives(
         body = bodies[k]
         v = velocity[k]
         own = body.inertia
-        momentum = _apply(own, v)
+        momentum = _chained(None, _apply_products(own, v))
         own_products = _apply_products(own, accel[k]), _force_cross_products(v, momentum)
         composite = composites[k] + own
-        rate = rates[k] + _inertia_rate(own, v[0], v[1])
+        rate = rates[k] + _inertia_rate_chained(own, v, momentum[1])
         momentum = _add(momenta[k], momentum)
         force = _chained(forces[k], *own_products)
         s = _axis(body)
@@ -244,7 +267,9 @@ def rnea_derivatives(
             d_dq[i][k] = _along_axis(above, p_k)
             d_dqd[i][k] = _along_axis(above, q_k)
             d_dq[k][i] = _chain([], _pair_products(f_k, a_cols[i]) + _pair_products(g_k, v_cols[i]))
-            d_dqd[k][i] = _chain([_along_axis(above, g_k)], _pair_products(f_k, _scaled(2.0, v_cols[i])))
+            d_dqd[k][i] = _chain(
+                [_along_axis(above, g_k)], _pair_products(f_k, _scaled(2.0, v_cols[i]))
+            )
             child, i = i, above.parent
         p = body.parent
         if p >= 0:
