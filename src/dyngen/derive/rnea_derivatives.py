@@ -153,11 +153,23 @@ def _inertia_rate_chained(inertia: SpatialInertia, v: Spatial, h_rate: Vec3) -> 
     return SpatialInertia(0.0, h_rate, tuple(tuple(row) for row in rows))  # type: ignore[arg-type]
 
 
+def _motion_cross_products(a: Spatial, b: Spatial) -> list[list[Product]]:
+    """a × b for motions, (ω_a × ω_b, ω_a × u_b + u_a × ω_b), as products per component."""
+    ww, wu, uw = (
+        _cross_products(a[0], b[0]),
+        _cross_products(a[0], b[1]),
+        _cross_products(a[1], b[0]),
+    )
+    return ww + [wu[r] + uw[r] for r in range(3)]
+
+
 def _motion_to_child(motion: Spatial, transform: Transform) -> Spatial:
     """ᵏX_λ m: ω' = Rᵀ ω, u' = Rᵀ (u + ω × p) for x_parent = R x_child + p."""
     rot, pos = transform
     omega, u = motion
-    return tmatvec(rot, omega), tmatvec(rot, vadd(u, cross(omega, pos)))
+    moved = _cross_products(omega, pos)
+    shifted = tuple(_chain([u[c]], moved[c]) for c in range(3))
+    return tmatvec(rot, omega), tmatvec(rot, shifted)  # type: ignore[arg-type]
 
 
 def _motion_cross(a: Spatial, b: Spatial) -> Spatial:
@@ -222,7 +234,7 @@ def rnea_derivatives(
         abar = _motion_to_child(a_parent, motion)
         s = _axis(body)
         v_col = _motion_cross(vbar, s)
-        a_col = _add(_motion_cross(abar, s), _motion_cross(vbar, v_col))
+        a_col = _chained(_motion_cross(abar, s), _motion_cross_products(vbar, v_col))
         velocity.append(_add(vbar, _scaled(qdk, s)))
         accel.append(_add(abar, _add(_scaled(qddk, s), _scaled(qdk, v_col))))
         v_cols.append(v_col)
