@@ -48,13 +48,26 @@ from collections.abc import Sequence
 
 from ..expr import Expr, ExprGraph, Operand
 from ..kinematics import Body, Transform
-from ..linalg import Z_AXIS, ZERO3, Vec3, cross, dot, matvec, scale, tmatvec, vadd, vsub
+from ..linalg import (
+    Z_AXIS,
+    ZERO3,
+    Mat3,
+    Vec3,
+    congruence,
+    cross,
+    dot,
+    matvec,
+    scale,
+    tmatvec,
+    vadd,
+    vsub,
+)
 from ..linalg import _add as _add_op
 from ..linalg import _mul as _mul_op
 from ..linalg import _sub as _sub_op
 from ..model import JointType
-from ..rigid_body import ZERO_INERTIA, SpatialInertia
-from .recursive import Spatial, _apply, _to_parent
+from ..rigid_body import ZERO_INERTIA, SpatialInertia, rotated_about_z
+from .recursive import Spatial, _apply
 
 Matrix = tuple[tuple[Expr, ...], ...]
 
@@ -161,6 +174,52 @@ def _motion_cross_products(a: Spatial, b: Spatial) -> list[list[Product]]:
         _cross_products(a[1], b[0]),
     )
     return ww + [wu[r] + uw[r] for r in range(3)]
+
+
+def _moved_chained(
+    inertia: SpatialInertia, rotation: Mat3, pos: Vec3, onto: SpatialInertia
+) -> SpatialInertia:
+    """onto + the inertia seen from the frame in which its own has orientation R and origin p
+    (:meth:`SpatialInertia.moved`), each entry one chain: with r = R h,
+    h' = r + m p,  I'_ab = (R I Rᵀ)_ab − m p_a p_b − r_a p_b − p_a r_b  (a ≠ b),
+    I'_aa = (R I Rᵀ)_aa + m Σ_{j≠a} p_j² + Σ_{j≠a} 2 p_j r_j  (from S(x) S(y) = y xᵀ − (x·y) 1)."""
+    m = inertia.mass
+    r = matvec(rotation, inertia.first_moment)
+    turned = congruence(rotation, inertia.inertia)
+    h = tuple(_chain([onto.first_moment[a], r[a]], [(False, m, pos[a])]) for a in range(3))
+    rows: list[list[Operand]] = [[0.0] * 3 for _ in range(3)]
+    for a in range(3):
+        others = [j for j in range(3) if j != a]
+        rows[a][a] = _chain(
+            [onto.inertia[a][a], turned[a][a]],
+            [(False, m, sum(pos[j] * pos[j] for j in others))]
+            + [(False, 2.0 * pos[j], r[j]) for j in others],
+        )
+        for b in range(a + 1, 3):
+            rows[a][b] = rows[b][a] = _chain(
+                [onto.inertia[a][b], turned[a][b]],
+                [(True, m, pos[a] * pos[b]), (True, r[a], pos[b]), (True, pos[a], r[b])],
+            )
+    return SpatialInertia(
+        _add_op(onto.mass, m),
+        h,  # type: ignore[arg-type]
+        tuple(tuple(row) for row in rows),  # type: ignore[arg-type]
+    )
+
+
+def _to_parent_chained(
+    graph: ExprGraph,
+    body: Body,
+    motion: Transform,
+    q: Expr,
+    inertia: SpatialInertia,
+    onto: SpatialInertia,
+) -> SpatialInertia:
+    """onto + :func:`.recursive._to_parent` (the turn by Rz(q), then the placement, chained)."""
+    if body.joint is JointType.REVOLUTE:
+        turned = rotated_about_z(inertia, graph.cos(q), graph.sin(q))
+        return _moved_chained(turned, *body.placement, onto)
+    return onto + inertia.moved(*motion)
 
 
 def _motion_to_child(motion: Spatial, transform: Transform) -> Spatial:
@@ -286,8 +345,8 @@ def rnea_derivatives(
         p = body.parent
         if p >= 0:
             up = motions[k]
-            composites[p] = composites[p] + _to_parent(graph, body, up, sym_q[k], composite)
-            rates[p] = rates[p] + _to_parent(graph, body, up, sym_q[k], rate)
+            composites[p] = _to_parent_chained(graph, body, up, sym_q[k], composite, composites[p])
+            rates[p] = _to_parent_chained(graph, body, up, sym_q[k], rate, rates[p])
             momenta[p] = _add(momenta[p], _transport_chained(momentum, up))
             forces[p] = _add(forces[p], _transport_chained(force, up))
 
