@@ -127,15 +127,18 @@ def _chained(heads: Spatial | None, *parts: list[list[Product]]) -> Spatial:
     return (out[0], out[1], out[2]), (out[3], out[4], out[5])
 
 
-def _transport_chained(force: Spatial, motion: Transform) -> Spatial:
-    """(R n + p × R f, R f) as :func:`.recursive._transport`, the moment one chain of products."""
+def _transport_chained(
+    force: Spatial, motion: Transform, onto: Spatial = (ZERO3, ZERO3)
+) -> Spatial:
+    """onto + (R n + p × R f, R f), :func:`.recursive._transport` with the moment one chain."""
     rot, pos = motion
     f = matvec(rot, force[1])
     p_f = _cross_products(pos, f)
     n = tuple(
-        _chain([], [(False, rot[r][c], force[0][c]) for c in range(3)] + p_f[r]) for r in range(3)
+        _chain([onto[0][r]], [(False, rot[r][c], force[0][c]) for c in range(3)] + p_f[r])
+        for r in range(3)
     )
-    return n, f  # type: ignore[return-value]
+    return n, vadd(onto[1], f)  # type: ignore[return-value]
 
 
 def _pair_products(f: Spatial, m: Spatial) -> list[Product]:
@@ -301,19 +304,25 @@ def rnea_derivatives(
 
     d_dq: list[list[Operand]] = [[0.0] * n for _ in range(n)]
     d_dqd: list[list[Operand]] = [[0.0] * n for _ in range(n)]
-    composites = [ZERO_INERTIA] * n  # Σ over the children, in frame k
-    rates = [ZERO_INERTIA] * n
-    momenta: list[Spatial] = [(ZERO3, ZERO3)] * n
+    # the subtree's sums in frame k, each starting from body k's own (the children's carried
+    # onto it): Y_k, İ^C_k, ℓ^C_k, and the children's part of f^C_k
+    own_momenta = [
+        _chained(None, _apply_products(b.inertia, v)) for b, v in zip(bodies, velocity, strict=True)
+    ]
+    composites = [ZERO_INERTIA] * n
+    rates = [
+        _inertia_rate_chained(b.inertia, v, ell[1])
+        for b, v, ell in zip(bodies, velocity, own_momenta, strict=True)
+    ]
+    momenta = list(own_momenta)
     forces: list[Spatial] = [(ZERO3, ZERO3)] * n
     for k in reversed(range(n)):
         body = bodies[k]
         v = velocity[k]
         own = body.inertia
-        momentum = _chained(None, _apply_products(own, v))
-        own_products = _apply_products(own, accel[k]), _force_cross_products(v, momentum)
+        own_products = _apply_products(own, accel[k]), _force_cross_products(v, own_momenta[k])
+        rate, momentum = rates[k], momenta[k]
         composite = composites[k] + own
-        rate = rates[k] + _inertia_rate_chained(own, v, momentum[1])
-        momentum = _add(momenta[k], momentum)
         force = _chained(forces[k], *own_products)
         s = _axis(body)
 
@@ -347,8 +356,8 @@ def rnea_derivatives(
             up = motions[k]
             composites[p] = _to_parent_chained(graph, body, up, sym_q[k], composite, composites[p])
             rates[p] = _to_parent_chained(graph, body, up, sym_q[k], rate, rates[p])
-            momenta[p] = _add(momenta[p], _transport_chained(momentum, up))
-            forces[p] = _add(forces[p], _transport_chained(force, up))
+            momenta[p] = _transport_chained(momentum, up, momenta[p])
+            forces[p] = _transport_chained(force, up, forces[p])
 
     def lifted(m: list[list[Operand]]) -> Matrix:
         return tuple(tuple(graph.lift(x) for x in row) for row in m)
