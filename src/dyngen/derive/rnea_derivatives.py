@@ -180,7 +180,11 @@ def _motion_cross_products(a: Spatial, b: Spatial) -> list[list[Product]]:
 
 
 def _moved_chained(
-    inertia: SpatialInertia, rotation: Mat3, pos: Vec3, onto: SpatialInertia
+    inertia: SpatialInertia,
+    rotation: Mat3,
+    pos: Vec3,
+    onto: SpatialInertia,
+    entries: dict[tuple[int, int], list[Product]] | None = None,
 ) -> SpatialInertia:
     """onto + the inertia seen from the frame in which its own has orientation R and origin p
     (:meth:`SpatialInertia.moved`), each entry one chain: with r = R h,
@@ -189,25 +193,74 @@ def _moved_chained(
     m = inertia.mass
     r = matvec(rotation, inertia.first_moment)
     turned = congruence(rotation, inertia.inertia)
+    inlined = _permuted_entries(rotation, entries or {})
     h = tuple(_chain([onto.first_moment[a], r[a]], [(False, m, pos[a])]) for a in range(3))
     rows: list[list[Operand]] = [[0.0] * 3 for _ in range(3)]
     for a in range(3):
         others = [j for j in range(3) if j != a]
         rows[a][a] = _chain(
-            [onto.inertia[a][a], turned[a][a]],
-            [(False, m, sum(pos[j] * pos[j] for j in others))]
+            [onto.inertia[a][a], *([] if (a, a) in inlined else [turned[a][a]])],
+            inlined.get((a, a), [])
+            + [(False, m, sum(pos[j] * pos[j] for j in others))]
             + [(False, 2.0 * pos[j], r[j]) for j in others],
         )
         for b in range(a + 1, 3):
             rows[a][b] = rows[b][a] = _chain(
-                [onto.inertia[a][b], turned[a][b]],
-                [(True, m, pos[a] * pos[b]), (True, r[a], pos[b]), (True, pos[a], r[b])],
+                [onto.inertia[a][b], *([] if (a, b) in inlined else [turned[a][b]])],
+                [
+                    *inlined.get((a, b), []),
+                    (True, m, pos[a] * pos[b]),
+                    (True, r[a], pos[b]),
+                    (True, pos[a], r[b]),
+                ],
             )
     return SpatialInertia(
         _add_op(onto.mass, m),
         h,  # type: ignore[arg-type]
         tuple(tuple(row) for row in rows),  # type: ignore[arg-type]
     )
+
+
+def _turned_entries(
+    inertia: SpatialInertia, c: Operand, s: Operand
+) -> dict[tuple[int, int], list[Product]]:
+    """The off-diagonal entries of :func:`.rigid_body.rotated_about_z`'s I' as products, to be
+    summed in the chains that use them: I'_xy = a s₂ + I_xy c₂, I'_xz = c I_xz − s I_yz,
+    I'_yz = s I_xz + c I_yz (the same nodes a, c₂, s₂ as there)."""
+    (ixx, ixy, ixz), (_, iyy, iyz), _ = inertia.inertia
+    c2 = c * c - s * s
+    s2 = 2.0 * (s * c)
+    a = 0.5 * (ixx - iyy)
+    return {
+        (0, 1): [(False, a, s2), (False, ixy, c2)],
+        (0, 2): [(False, c, ixz), (True, s, iyz)],
+        (1, 2): [(False, s, ixz), (False, c, iyz)],
+    }
+
+
+def _permuted_entries(
+    rotation: Mat3, entries: dict[tuple[int, int], list[Product]]
+) -> dict[tuple[int, int], list[Product]]:
+    """Entries of R I Rᵀ from those of I, for R a signed permutation (R_a,π(a) = σ_a:
+    (R I Rᵀ)_ab = σ_a σ_b I_π(a)π(b)); none for any other R (constants only)."""
+    perm: list[tuple[int, float]] = []
+    for row in rotation:
+        nonzero = [(j, x) for j, x in enumerate(row) if not (isinstance(x, float | int) and x == 0)]
+        if (
+            len(nonzero) != 1
+            or not isinstance(nonzero[0][1], float | int)
+            or abs(nonzero[0][1]) != 1
+        ):
+            return {}
+        perm.append((nonzero[0][0], float(nonzero[0][1])))
+    out: dict[tuple[int, int], list[Product]] = {}
+    for a in range(3):
+        for b in range(a, 3):
+            key = (min(perm[a][0], perm[b][0]), max(perm[a][0], perm[b][0]))
+            if key in entries:
+                flip = perm[a][1] * perm[b][1] < 0
+                out[(a, b)] = [(minus != flip, x, y) for minus, x, y in entries[key]]
+    return out
 
 
 def _to_parent_chained(
@@ -220,8 +273,9 @@ def _to_parent_chained(
 ) -> SpatialInertia:
     """onto + :func:`.recursive._to_parent` (the turn by Rz(q), then the placement, chained)."""
     if body.joint is JointType.REVOLUTE:
-        turned = rotated_about_z(inertia, graph.cos(q), graph.sin(q))
-        return _moved_chained(turned, *body.placement, onto)
+        c, s = graph.cos(q), graph.sin(q)
+        turned = rotated_about_z(inertia, c, s)
+        return _moved_chained(turned, *body.placement, onto, _turned_entries(inertia, c, s))
     return onto + inertia.moved(*motion)
 
 
