@@ -162,7 +162,11 @@ def _inertia_rate_chained(inertia: SpatialInertia, v: Spatial, h_rate: Vec3) -> 
     rows: list[list[Operand]] = [[0.0] * 3 for _ in range(3)]
     for r in range(3):
         others = [(False, u[j], h[j]) for j in range(3) if j != r]
-        rows[r][r] = _mul_op(2.0, _chain([], w(r, r) + others))
+        diagonal = w(r, r) + others
+        if all(isinstance(y, float | int) for _, _, y in diagonal):  # 2 into the constants
+            rows[r][r] = _chain([], [(minus, x, 2.0 * y) for minus, x, y in diagonal])
+        else:
+            rows[r][r] = _mul_op(2.0, _chain([], diagonal))
         for c in range(r + 1, 3):
             shift = [(True, u[r], h[c]), (True, u[c], h[r])]
             rows[r][c] = rows[c][r] = _chain([], w(r, c) + w(c, r) + shift)
