@@ -33,13 +33,29 @@ instructions; the "frame of joint k for column k" variant, S_i carried down to F
 paired there with P_k and Q_k (one motion chain instead of two force chains, but dense
 pairings), 3294 and 4399. The world frame (Pinocchio's) was not built: it makes every S_i,
 V_i, A_i dense and needs every body's rotation to the base, so each pairing costs a full
-6-vector product. About 70% of the operations are per body (composites İ^C: ≈ 420,
-f^C for S_k ×* f^C_k: ≈ 440, the products Y_k A_k and B_k V_k: ≈ 470), 30% per pair.
+6-vector product. Where the operations go (Panda, 3244 before the chains below, each node
+counted where first built): the four force chains of the pairs 846 and their pairings 320
+(36%, ≈ 55 per pair, 21 pairs); per body: I v and f 454, P_k 425, the forward pass 308,
+İ 234, Q_k 171, the composites carried to the parent (İ^C 166, ℓ^C and f^C 113, Y 112).
 The C code is scheduled body by body (:func:`dyngen.emit.c._recursion_blocks`): 3953
-instructions instead of 4003. Tried and dropped: each entry dᵀτ_k/∂q_i = F·A + G·V written
-as one chain of fused products instead of a sum of dot products (same operations; 3961,
-PUMA 2031 -> 2068); the four force chains of a column built one after the other instead of
-in lockstep (the same C: the scheduler reorders them).
+instructions instead of 4003.
+
+Fused chains. About 2300 of those instructions were arithmetic, and every sum of two dot
+products (vadd of two cross products, I a + v ×* ℓ, R n + p × f, ...) costs an addition
+that no multiply-add absorbs. So the vectors of the backward pass (f_k with its children's
+sum, ℓ_k, İ_k, P_k, Q_k), the force transports, the composites' shifts onto the parent
+(with the turned inertia's off-diagonal entries inlined), the forward pass's u + ω × p and
+A_k, and the pairings (F·A_i + G·V_i, G_z + F·(2V_i)) are each built as one chain
+((h + a₁b₁) ± a₂b₂) ± ⋯ (:func:`_chain`), printed as fused multiply-adds. Panda 3953 ->
+3707 instructions (operations 3244 -> 3189), forward_dynamics_derivatives 6303 -> 5871;
+PUMA 2031 -> 1997, 3317 -> 3312. Tried and dropped: the pairing chain alone, on the
+previous sums (3961, PUMA 2068: on its own it only moves the spills); a body's own
+inertia as the head of its composite's chain (Panda 3723 but PUMA dqdd 3413); the rate
+stored as (ḣ, İ_O / 2) so that none of its products is a node of I v (each then fuses:
+ops 3279, 3855 instructions: more live products); a graph-held product first in each
+chain (3852); other orders of the parts of P_k and of the transport's chain (3716-3735);
+the four force chains of a column built one after the other instead of in lockstep (the
+same C: the scheduler reorders them).
 """
 
 from __future__ import annotations
