@@ -170,7 +170,8 @@ def measure(path: Path, states: int, repeat: int, seed: int = 1) -> dict:
         one = [tuple(s[("q", "qd", "qdd").index(i)] for i in inputs) for s in singles]
         single_calls = max(50, min(2000, int(2e5 / max(1, len(function.__doc__)))))
         function(*batch_args)  # warm up
-        batch, pinocchio, single, batch_c, single_c = [], [], [], [], []
+        batch, pinocchio, single, batch_c, single_c, batch_out = [], [], [], [], [], []
+        reused = np.empty(np.shape(function(*batch_args)))  # out=: one array for all repetitions
         for _ in range(repeat):
             dg.use_library(False)
             start = time.thread_time()
@@ -182,6 +183,9 @@ def measure(path: Path, states: int, repeat: int, seed: int = 1) -> dict:
             start = time.thread_time()
             function(*batch_args)
             batch_c.append((time.thread_time() - start) / states * 1e6)
+            start = time.thread_time()
+            function(*batch_args, out=reused)
+            batch_out.append((time.thread_time() - start) / states * 1e6)
             single_c.append(per_call(function, one, 2000))
         ops, angles = kernel_calls(source, name), getattr(dg, "_" + name.upper()).angles
         rows[name] = {
@@ -194,6 +198,7 @@ def measure(path: Path, states: int, repeat: int, seed: int = 1) -> dict:
             "batch_us": statistics.median(batch),
             "single_c_us": statistics.median(single_c),
             "batch_c_us": statistics.median(batch_c),
+            "batch_out_us": statistics.median(batch_out),
         }
     return {
         "robot": robot.name,
@@ -230,13 +235,14 @@ def markdown(results: list[dict], states: int, repeat: int, load: tuple[float, f
         + "); trig = its sine and cosine part",
         "",
         "- library = the module running lib<name>_dynamics.so from `dyngen generate --compile` "
-        "(gcc -std=c99 -O2, no -march); NumPy = the same module without it",
+        "(gcc -std=c99 -O2, no -march); NumPy = the same module without it; into out= = the "
+        "library's batch written into one preallocated array reused by every repetition",
         "",
         "## The module with its library (`--compile`)",
         "",
         "| robot | function | Pinocchio | µs Pinocchio | µs single | ratio | "
-        f"µs/state batch | ratio | ≤ {TARGET} |",
-        "|---|---|---|---:|---:|---:|---:|---:|:-:|",
+        f"µs/state batch | ratio | ≤ {TARGET} | µs/state into out= | ratio |",
+        "|---|---|---|---:|---:|---:|---:|---:|:-:|---:|---:|",
     ]
     for r in results:
         for name, row in r["rows"].items():
@@ -245,7 +251,8 @@ def markdown(results: list[dict], states: int, repeat: int, load: tuple[float, f
             lines.append(
                 f"| {r['robot']} | {name} | {row['pinocchio']} | {row['pin_us']:.2f} | "
                 f"{row['single_c_us']:.2f} | {ratio_single:.2f} | {row['batch_c_us']:.3f} | "
-                f"{ratio_batch:.3f} | {'yes' if ratio_batch <= TARGET else 'no'} |"
+                f"{ratio_batch:.3f} | {'yes' if ratio_batch <= TARGET else 'no'} | "
+                f"{row['batch_out_us']:.3f} | {row['batch_out_us'] / row['pin_us']:.3f} |"
             )
     lines += [
         "",
