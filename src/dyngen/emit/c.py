@@ -116,7 +116,7 @@ def context(unit: CodeUnit) -> dict[str, Any]:
         ],
         "angle_array": _angle_array,
         "files": file_names(unit.prefix),
-        "statements": statements,
+        "statements": lambda program, name: statements(program, FUSE_SHARED_PRODUCTS.get(name)),
     }
 
 
@@ -213,7 +213,7 @@ def _two_over_pi_words(count: int, shift: int = 0) -> list[str]:
 
 
 # -- statement order ----------------------------------------------------------------------
-def statements(program: Program) -> tuple[Assign | Store, ...]:
+def statements(program: Program, fuse: str | None = None) -> tuple[Assign | Store, ...]:
     """The program as a compiler should see it: one operation (or one a·b ± c) per
     statement, in an order that keeps few temporaries live at once.
 
@@ -231,7 +231,10 @@ def statements(program: Program) -> tuple[Assign | Store, ...]:
        row and column first (:func:`_recursion_blocks`). The order kept is the one that
        makes a machine with 16 floating-point registers store the fewest temporaries
        (:func:`_spill_count`); ties go to the first.
-    4. A product that only feeds p + q and p - q (or q - p) stays one product also in
+    4. C only, for the functions of :data:`FUSE_SHARED_PRODUCTS` (``fuse``): a product
+       read by exactly two plain sums is computed inside each of them, two fused
+       operations instead of a product and two sums (:func:`_fuse_shared_products`).
+    5. A product that only feeds p + q and p - q (or q - p) stays one product also in
        GNU C mode, where the FMA macro is the fused builtin: its later use is written
        p·1 ± q, a fused operation that rounds exactly as p ± q does
        (:func:`_keep_sum_and_difference_products`).
@@ -242,14 +245,29 @@ def statements(program: Program) -> tuple[Assign | Store, ...]:
     their buffers). What the order saves: bench/results/design.md.
     """
     memo = program.memo
-    if "c statements" not in memo:  # computed once per program (C and the NumPy kernels)
-        memo["c statements"] = _order_statements(program)
-    return cast(tuple[Assign | Store, ...], memo["c statements"])
+    key = "c statements" if fuse is None else f"c statements, products fused {fuse}"
+    if key not in memo:  # computed once per program (C and the NumPy kernels)
+        memo[key] = _order_statements(program, fuse)
+    return cast(tuple[Assign | Store, ...], memo[key])
 
 
-def _order_statements(program: Program) -> tuple[Assign | Store, ...]:
+#: Function name → when :func:`statements` fuses shared products into their sums (C only):
+#: "before" the scheduling (any operands) or "after" it (only where the product's temporary
+#: operands are read again at or after its last reader anyway: no lifetime grows). Measured
+#: (callgrind instructions per call, bench/instructions.py), before -> after:
+#: ∂τ/∂(q, q̇) "before" Panda 3707 -> 3652, PUMA 1997 -> 1911 ("after": 3698, 1927);
+#: ∂q̈/∂(q, q̇) "after" Panda 5871 -> 5855, PUMA 3312 -> 3278 ("before": 5912, 3291).
+FUSE_SHARED_PRODUCTS = {
+    "inverse_dynamics_derivatives": "before",
+    "forward_dynamics_derivatives": "after",
+}
+
+
+def _order_statements(program: Program, fuse: str | None = None) -> tuple[Assign | Store, ...]:
     """:func:`statements`, computed."""
     assigns, stores = _split_for_registers(program.assigns, program.stores)
+    if fuse == "before":
+        assigns, stores = _renumber(_fuse_shared_products([*assigns, *stores], live=False))
     statements: list[Assign | Store] = [*assigns, *stores]
     reads = [_operands(s.term, []) for s in statements]
     ranks = [list(range(len(statements)))]
@@ -272,7 +290,97 @@ def _order_statements(program: Program) -> tuple[Assign | Store, ...]:
     if blocks is not None and len(statements) <= MANY_STATEMENTS:
         orders.append(_pressure_order(statements, reads, ranks[1], blocks))
     best = min(orders, key=lambda order: _spill_count(order, reads))
-    return _keep_sum_and_difference_products([statements[k] for k in best])
+    ordered = [statements[k] for k in best]
+    if fuse == "after":
+        ordered = _fuse_shared_products(ordered, live=True)
+    return _keep_sum_and_difference_products(ordered)
+
+
+def _fuse_shared_products(statements: Sequence[Assign | Store], live: bool) -> list[Assign | Store]:
+    """The statements with each product p = a·b of two operands (no inlined operation)
+    that exactly two plain sums read, p ± q and r ± p (nothing else reads it, neither sum
+    fuses another product), computed inside both: fused a·b ± q and r ± a·b, and p's
+    statement dropped.
+
+    A product and two sums become two fused multiply-adds (the C printer's FMA macro; gcc
+    does not merge the two products back: a fused call has no separate product to share).
+    Each fused call rounds a·b ± q once instead of twice, as every other fused a·b ± c.
+    With ``live`` (an order already scheduled), only where a and b, if temporaries, are
+    read at or after p's second reader anyway, so that no value lives longer. Temporaries
+    keep their numbers (p's number becomes unused).
+    """
+    products: dict[int, Op] = {}
+    for s in statements:
+        if isinstance(s, Assign):
+            t = s.term
+            if isinstance(t, Op) and t.op == MUL and not any(isinstance(x, Op) for x in t.args):
+                products[s.temp] = t
+    readers: dict[int, list[int]] = {}  # product → the plain sums that read it
+    shared: set[int] = set()  # products read by anything else
+    last_read: dict[int, int] = {}
+    for k, s in enumerate(statements):
+        t = s.term
+        plain = (
+            isinstance(t, Op)
+            and t.op in (ADD, SUB)
+            and not any(isinstance(x, Op) for x in t.args)
+            and t.args[0] != t.args[1]
+        )
+        for x in _operands(t, []):
+            if isinstance(x, int):
+                last_read[x] = k
+                if x in products:
+                    if plain:
+                        readers.setdefault(x, []).append(k)
+                    else:
+                        shared.add(x)
+    hosts: dict[int, int] = {}  # sum statement → the product computed in it
+    for p in sorted(readers):
+        sums = readers[p]
+        if p in shared or len(sums) != 2 or any(k in hosts for k in sums):
+            continue  # a sum t1 + t2 of two such products fuses the first only
+        if live and any(
+            isinstance(x, Temp) and last_read[x.index] < sums[-1] for x in products[p].args
+        ):
+            continue
+        for k in sums:
+            hosts[k] = p
+    dropped = set(hosts.values())
+    out: list[Assign | Store] = []
+    for k, s in enumerate(statements):
+        if isinstance(s, Assign) and s.temp in dropped:
+            continue
+        if k in hosts:
+            p = hosts[k]
+            assert isinstance(s.term, Op)
+            term = Op(s.term.op, tuple(products[p] if a == Temp(p) else a for a in s.term.args))
+            s = Assign(s.temp, term) if isinstance(s, Assign) else Store(s.array, s.index, term)
+        out.append(s)
+    return out
+
+
+def _renumber(statements: Sequence[Assign | Store]) -> tuple[list[Assign], list[Store]]:
+    """Assignments (numbered 0, 1, … in order, as the scheduler expects: temporary k is
+    statement k) and stores, with every reference renamed accordingly."""
+    renamed: dict[int, int] = {}
+
+    def rename(term: Term) -> Term:
+        if isinstance(term, Temp):
+            return Temp(renamed[term.index])
+        if isinstance(term, Op):
+            return Op(term.op, tuple(rename(a) for a in term.args))
+        return term
+
+    assigns: list[Assign] = []
+    stores: list[Store] = []
+    for s in statements:
+        if isinstance(s, Assign):
+            term = rename(s.term)
+            renamed[s.temp] = len(assigns)
+            assigns.append(Assign(len(assigns), term))
+        else:
+            stores.append(Store(s.array, s.index, rename(s.term)))
+    return assigns, stores
 
 
 #: Above this many statements a function is ordered with two candidates instead of seven:
