@@ -13,7 +13,7 @@ from dyngen.emit.c import statements as c_statements
 from dyngen.emit.printers import CPrinter
 from dyngen.expr import ExprGraph
 from dyngen.load import load_robot
-from dyngen.optimise import Input, Literal, Op, Store, Temp, Trig, schedule
+from dyngen.optimise import Assign, Input, Literal, Op, Store, Temp, Trig, schedule
 from dyngen.pipeline import GenerateConfig, code_unit
 
 
@@ -169,3 +169,82 @@ def test_block_order_schedules_the_groups_one_after_the_other():
         assert all(position[t] < position[k] for t in operands if isinstance(t, int))
     store_groups = [max(divmod(statements[k].index, 3)) for k in order if k >= len(assigns)]
     assert store_groups == sorted(store_groups, reverse=True)
+
+
+def test_shared_products_are_computed_inside_both_sums():
+    """A product read by exactly two plain sums is fused into both (C only, per function:
+    FUSE_SHARED_PRODUCTS) and its statement dropped; one read by anything else, or by
+    three sums, stays; ``after`` the schedule a product whose operand would live longer
+    stays too. The fused statements compute what the unfused ones do (exact: the small
+    integers below round nowhere)."""
+    from dyngen.emit.c import FUSE_SHARED_PRODUCTS, _fuse_shared_products, _renumber
+
+    assert set(FUSE_SHARED_PRODUCTS.values()) <= {"before", "after"}
+    g = ExprGraph()
+    a, b, c, d, e = (g.symbol(n) for n in "abcde")
+    shared = (a + b) * c  # read by two sums: fused
+    tripled = a * d  # read by three sums: kept
+    multiplied = b * e  # also read by a product: kept
+    outputs = [
+        shared + d,
+        e - shared,
+        tripled + b,
+        tripled - c,
+        tripled + e,
+        multiplied + a,
+        multiplied * c,
+    ]
+    program = schedule({"out": outputs}, {"x": [a, b, c, d, e]})
+    plain = c_statements(program)
+    fused = c_statements(program, "before")
+    assert c_statements(program, "after") is c_statements(program, "after")  # memoised
+    assert c_statements(program) is plain  # the NumPy kernels' order is unchanged
+
+    def values(statements, x):
+        temps: dict[int, float] = {}
+
+        def value(t):
+            if isinstance(t, Input):
+                return x[t.index]
+            if isinstance(t, Temp):
+                return temps[t.index]
+            if isinstance(t, Literal):
+                return t.value
+            args = [value(u) for u in t.args]
+            return {"add": lambda p, q: p + q, "sub": lambda p, q: p - q}.get(
+                t.op, lambda p, q: p * q
+            )(*args)
+
+        out = {}
+        for s in statements:
+            if isinstance(s, Store):
+                out[s.index] = value(s.term)
+            else:
+                temps[s.temp] = value(s.term)
+        return out
+
+    x = [3.0, -5.0, 7.0, 11.0, -13.0]
+    assert values(fused, x) == values(plain, x) == values(c_statements(program, "after"), x)
+    products = [s for s in fused if not isinstance(s, Store) and s.term.op == "mul"]
+    assert (
+        len(products)
+        == len([s for s in plain if not isinstance(s, Store) and s.term.op == "mul"]) - 1
+    )
+    fused_sums = [
+        s for s in fused
+        if isinstance(s, Store) and any(isinstance(u, Op) and u.op == "mul" for u in s.term.args)
+    ]  # fmt: skip
+    assert sorted(s.index for s in fused_sums) == [0, 1]
+    # after scheduling: a product whose temporary operand dies before its second reader stays
+    t0 = Op("add", (Input("x", 0), Input("x", 1)))
+    ordered = [
+        Assign(0, t0),
+        Assign(1, Op("mul", (Temp(0), Input("x", 2)))),
+        Store("out", 0, Op("add", (Temp(1), Input("x", 3)))),
+        Store("out", 1, Op("sub", (Input("x", 4), Temp(1)))),
+    ]
+    assert _fuse_shared_products(ordered, live=True) == ordered  # t0 would live longer
+    live = [*ordered[:3], Store("out", 1, Op("sub", (Temp(0), Temp(1))))]
+    assert len(_fuse_shared_products(live, live=True)) == 3  # t0 is read there anyway
+    assigns, stores = _renumber(_fuse_shared_products(ordered, live=False))
+    assert [s.temp for s in assigns] == [0] and len(stores) == 2
