@@ -256,8 +256,13 @@ def statements(program: Program, fuse: str | None = None) -> tuple[Assign | Stor
 #: operands are read again at or after its last reader anyway: no lifetime grows). Measured
 #: (callgrind instructions per call, bench/instructions.py), before -> after:
 #: ∂τ/∂(q, q̇) "before" Panda 3707 -> 3652, PUMA 1997 -> 1911 ("after": 3698, 1927);
-#: ∂q̈/∂(q, q̇) "after" Panda 5871 -> 5855, PUMA 3312 -> 3278 ("before": 5912, 3291).
+#: ∂q̈/∂(q, q̇) "after" Panda 5871 -> 5855, PUMA 3312 -> 3278 ("before": 5912, 3291);
+#: B "before" Panda 630 -> 610, PUMA 301 -> 296 ("after": 610, 300). Not listed as neither
+#: helps both robots: C (before: Panda 2140, PUMA 1046; after: 2072, 1023; unfused 2059,
+#: 1040), C q̇ (before 731, 462; after 753, 453; unfused 748, 460), τ (before 747, 622;
+#: after 749, 612; unfused 746, 612), h (716, 532 either way, as unfused).
 FUSE_SHARED_PRODUCTS = {
+    "mass_matrix": "before",
     "inverse_dynamics_derivatives": "before",
     "forward_dynamics_derivatives": "after",
 }
