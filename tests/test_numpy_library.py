@@ -191,6 +191,8 @@ def test_numpy_only_environment_and_no_library(tmp_path, monkeypatch):
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         assert load_module(tmp_path / "planar2r_dynamics.py").LIBRARY is None
+    monkeypatch.setenv("DYNGEN_NUMPY_ONLY", "0")  # off, as "" and "false"
+    assert load_module(tmp_path / "planar2r_dynamics.py").LIBRARY is not None
     monkeypatch.delenv("DYNGEN_NUMPY_ONLY")
     (tmp_path / library.library_name("planar2r")).unlink()
     with warnings.catch_warnings():
@@ -198,15 +200,53 @@ def test_numpy_only_environment_and_no_library(tmp_path, monkeypatch):
         assert load_module(tmp_path / "planar2r_dynamics.py").LIBRARY is None
 
 
-def test_module_id_is_the_hash_of_the_written_text(tmp_path):
+def test_the_id_covers_the_module_and_the_library_s_c(tmp_path, monkeypatch):
+    """The id is the hash of the module's text and of the library's C sources: a change to
+    the C alone (the printer, the batch loops) changes it too, so an old library is refused."""
+    from dyngen import pipeline
+
     robot = ROBOTS[[p.stem for p in ROBOTS].index("planar2r")]
     module = compiled_module(robot, tmp_path)
     text = (tmp_path / "planar2r_dynamics.py").read_text()
-    assert library.module_id(text) == module._LIBRARY_ID
-    assert (
-        library.module_id(text.replace("Inputs are arrays", "Inputs are lists"))
-        != module._LIBRARY_ID
+    assert library.read_id(text) == module._LIBRARY_ID
+    placeholder = text.replace(module._LIBRARY_ID, library.ID_PLACEHOLDER)
+    loaded = load_robot(robot).robot
+    unit = pipeline.code_unit(loaded, pipeline.GenerateConfig())
+    assert library.library_id(placeholder, library.sources(unit)) == module._LIBRARY_ID
+    original = library.sources
+    monkeypatch.setattr(
+        library,
+        "sources",
+        lambda u, i=library.ID_PLACEHOLDER: {
+            **original(u, i),
+            "extra.c": "/* a change to the C only */\n",
+        },
     )
+    changed = pipeline.generate(loaded, pipeline.GenerateConfig(targets=(pipeline.Target.NUMPY,)))[
+        0
+    ]
+    other = library.read_id(changed["planar2r_dynamics.py"])
+    assert other != module._LIBRARY_ID
+    assert changed["planar2r_dynamics.py"].replace(other, "") == text.replace(
+        module._LIBRARY_ID, ""
+    )
+
+
+def test_frame_names_cannot_clash_with_the_library_s_entries(tmp_path):
+    """A frame named tool_one gives pose_tool_one in the header; the library's entries are
+    one_<name> and batch_<name>, so both frames build."""
+    path = tmp_path / "arm.yaml"
+    robot = (ROBOTS[[p.stem for p in ROBOTS].index("planar2r")]).read_text()
+    path.write_text(
+        robot + "frames:\n  tool: {parent: link2, xyz: [0.1, 0, 0]}\n"
+        "  tool_one: {parent: link2, xyz: [0.2, 0, 0]}\n"
+    )
+    module = compiled_module(path, tmp_path, "--frames", "tool,tool_one")
+    q = np.array([0.3, -0.4])
+    T = module.pose_tool_one(q)
+    module.use_library(False)
+    assert np.allclose(T, module.pose_tool_one(q), rtol=0, atol=1e-14)
+    assert abs(T[0, 3] - module.pose_tool(q)[0, 3]) > 1e-3
 
 
 def test_library_source_is_warning_free_under_the_strict_flags(tmp_path):
@@ -320,3 +360,10 @@ def test_out_receives_the_result_in_place(with_library, tmp_path):
     frozen.flags.writeable = False
     with pytest.raises(ValueError, match="read-only"):
         module.mass_matrix(q, out=frozen)
+    # an ndarray subclass (a log written straight to disk) is an array too
+    disk = np.memmap(tmp_path / "B.bin", dtype=np.float64, mode="w+", shape=(5, n, n))
+    assert np.array_equal(module.mass_matrix(q, out=disk), module.mass_matrix(q))
+    # out overlapping an input: computed apart, then copied (the C reads while it writes)
+    state = rng.uniform(-1, 1, (6, n))
+    expected = module.gravity(state[:-1].copy())
+    assert np.array_equal(module.gravity(state[:-1], out=state[1:]), expected)

@@ -11,10 +11,10 @@ Pinocchio call per state (issue 15). Nothing of it is needed: without the librar
 module computes the same functions in NumPy.
 
 The library and the module must come from the same program. The module carries an id,
-the SHA-256 of its own text with the id left out (so the id follows from everything the
-module computes, and nothing else), and the library returns the id it was built for
-(``<prefix>_library_id()``); the module refuses a library with another id, with a warning
-saying how to rebuild it.
+the SHA-256 of its own text and of the library's C sources, each with the id left out (so
+the id follows from everything either computes, and nothing else), and the library returns
+the id it was built for (``<prefix>_library_id()``); the module refuses a library with
+another id, with a warning saying how to rebuild it.
 """
 
 from __future__ import annotations
@@ -35,7 +35,7 @@ if TYPE_CHECKING:
     from ..functions import GeneratedFunction
     from . import CodeUnit
 
-#: what the NumPy template writes where the id goes; :func:`module_id` hashes the text with it
+#: what the module's and the batch loops' templates get where the id goes (see :func:`library_id`)
 ID_PLACEHOLDER = "@@DYNGEN_LIBRARY_ID@@"
 ID_LINE = '_LIBRARY_ID = "{}"'
 ID_LENGTH = 16  # hex digits: 64 bits, against mixing up two builds, not against an adversary
@@ -58,16 +58,21 @@ def library_name(prefix: str, platform: str = sys.platform) -> str:
     return library_stem(prefix) + SUFFIXES.get(platform, DEFAULT_SUFFIX)
 
 
-def module_id(text: str) -> str:
-    """The id of a NumPy module's text: SHA-256 of the text with its id replaced by the
-    placeholder. Applied to the template's output (which holds the placeholder) it gives
-    the id to write in; applied to the written module it gives the same id back."""
-    start = text.find(ID_LINE.format("")[:-1])
-    if start >= 0:
-        value = start + len(ID_LINE.format("")) - 1
-        end = text.index('"', value)
-        text = text[:value] + ID_PLACEHOLDER + text[end:]
-    return hashlib.sha256(text.encode("utf-8")).hexdigest()[:ID_LENGTH]
+def library_id(module_text: str, library_sources: dict[str, str]) -> str:
+    """The id of a module and the library built for it: SHA-256 of the module's text and
+    of the library's C sources, each with the placeholder where the id goes. So the id
+    changes with anything either computes, a change to the C printer or the batch loops
+    alone included (the NumPy text would not show it)."""
+    digest = hashlib.sha256(module_text.encode("utf-8"))
+    for name, text in sorted(library_sources.items()):
+        digest.update(b"\0" + name.encode("utf-8") + b"\0" + text.encode("utf-8"))
+    return digest.hexdigest()[:ID_LENGTH]
+
+
+def read_id(module_text: str) -> str:
+    """The id written in a generated module (its ``_LIBRARY_ID`` line)."""
+    start = module_text.index(ID_LINE.format("")[:-1]) + len(ID_LINE.format("")) - 1
+    return module_text[start : module_text.index('"', start)]
 
 
 def output_sizes(prefix: str, f: GeneratedFunction) -> list[str]:
@@ -75,10 +80,11 @@ def output_sizes(prefix: str, f: GeneratedFunction) -> list[str]:
     return [output_size(prefix, o.kind) for o in f.spec.outputs]
 
 
-def sources(unit: CodeUnit, module_text: str) -> dict[str, str]:
+def sources(unit: CodeUnit, identifier: str = ID_PLACEHOLDER) -> dict[str, str]:
     """File name → text of the C the library is built from: the C target in double
     precision with inline trigonometry (whatever the C target's own options), and the batch
-    loops, which return the module's id."""
+    loops, which return ``identifier`` (the module's id; the placeholder while the id is
+    computed, see :func:`library_id`)."""
     from . import Target, c, environment
 
     unit = dataclasses.replace(unit, precision=Precision.DOUBLE, trig=Trigonometry.INLINE)
@@ -91,7 +97,7 @@ def sources(unit: CodeUnit, module_text: str) -> dict[str, str]:
             **variables,
             "files": names,
             "library": library_name(unit.prefix),
-            "library_id": module_id(module_text),
+            "library_id": identifier,
             "output_sizes": lambda f: output_sizes(unit.prefix, f),
             "input_lengths": lambda f: [
                 f"{unit.prefix.upper()}_{'NUM_PARAMS' if a == 'params' else 'DOF'}"
@@ -122,7 +128,7 @@ def build(unit: CodeUnit, module_text: str, compiler: str | None = None) -> tupl
     name = library_name(unit.prefix)
     with tempfile.TemporaryDirectory(prefix="dyngen-library-") as tmp:
         folder = Path(tmp)
-        texts = sources(unit, module_text)
+        texts = sources(unit, read_id(module_text))
         for file, text in texts.items():
             (folder / file).write_text(text, encoding="utf-8")
         command = [

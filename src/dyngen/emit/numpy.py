@@ -98,7 +98,7 @@ def context(unit: CodeUnit) -> dict[str, Any]:
 def render(target: Target, unit: CodeUnit) -> dict[str, str]:
     """File name → content of the module."""
     from . import environment
-    from .library import DEFAULT_SUFFIX, ID_PLACEHOLDER, SUFFIXES, library_stem, module_id
+    from .library import DEFAULT_SUFFIX, ID_PLACEHOLDER, SUFFIXES, library_id, library_stem, sources
 
     env = environment()
     variables = context(unit)
@@ -109,5 +109,6 @@ def render(target: Target, unit: CodeUnit) -> dict[str, str]:
     files = {}
     for template, name in TEMPLATES:
         text = env.get_template(template).render(variables)
-        files[name.format(prefix=unit.prefix)] = text.replace(ID_PLACEHOLDER, module_id(text))
+        identifier = library_id(text, sources(unit))  # the library's C as it would be built
+        files[name.format(prefix=unit.prefix)] = text.replace(ID_PLACEHOLDER, identifier)
     return files
