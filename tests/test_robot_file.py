@@ -5,6 +5,7 @@ itself (its semantics equal URDF's, its bad input located like the DH path's).""
 from __future__ import annotations
 
 import dataclasses
+import re
 from pathlib import Path
 
 import numpy as np
@@ -309,8 +310,10 @@ def test_converted_yaml_generates_the_same_code(name, args, tmp_path):
     files = sorted(p.name for p in a.iterdir())
     assert files == sorted(p.name for p in b.iterdir()) and len(files) == 3
     for f in files:
-        text_a = (a / f).read_text().replace(f"from {name};", "from SOURCE;")
-        text_b = (b / f).read_text().replace("from robot.yaml;", "from SOURCE;")
+        # the module's library id hashes its text, source name included: left out with it
+        ids = re.compile(r'_LIBRARY_ID = "[0-9a-f]+"')
+        text_a = ids.sub("ID", (a / f).read_text().replace(f"from {name};", "from SOURCE;"))
+        text_b = ids.sub("ID", (b / f).read_text().replace("from robot.yaml;", "from SOURCE;"))
         assert "from SOURCE;" in text_a
         assert text_a == text_b, f
 
