@@ -13,7 +13,7 @@ NumPy module generated from the same file. Per function:
 - dyngen, a batch: one call on ``--states`` states, in µs per state;
 - each of the two dyngen columns twice: the module computing with NumPy (no library), and
   the module running the library ``dyngen generate --compile`` built beside it (the
-  default flags, -O2, no -march: what a user gets);
+  default flags: -O2, with AVX2 and FMA where the CPU has them, no -march: what a user gets);
 - ratios: dyngen's time over Pinocchio's per-call time (below 1: dyngen is faster).
 
 Times are CPU time of the measuring thread (``time.thread_time``: NumPy's ufuncs and
@@ -171,8 +171,15 @@ def measure(path: Path, states: int, repeat: int, seed: int = 1) -> dict:
         single_calls = max(50, min(2000, int(2e5 / max(1, len(function.__doc__)))))
         function(*batch_args)  # warm up
         batch, pinocchio, single, batch_c, single_c, batch_out = [], [], [], [], [], []
+        write_fresh, write_reused = [], []
         reused = np.empty(np.shape(function(*batch_args)))  # out=: one array for all repetitions
         for _ in range(repeat):
+            start = time.thread_time()  # the memory floor: only writing the batch's result,
+            np.empty(reused.shape).fill(1.0)  # into fresh pages (the kernel zeroes them first)
+            write_fresh.append((time.thread_time() - start) / states * 1e6)
+            start = time.thread_time()
+            reused.fill(1.0)  # and into the reused array
+            write_reused.append((time.thread_time() - start) / states * 1e6)
             dg.use_library(False)
             start = time.thread_time()
             function(*batch_args)
@@ -199,6 +206,8 @@ def measure(path: Path, states: int, repeat: int, seed: int = 1) -> dict:
             "single_c_us": statistics.median(single_c),
             "batch_c_us": statistics.median(batch_c),
             "batch_out_us": statistics.median(batch_out),
+            "write_fresh_us": statistics.median(write_fresh),
+            "write_reused_us": statistics.median(write_reused),
         }
     return {
         "robot": robot.name,
@@ -209,6 +218,13 @@ def measure(path: Path, states: int, repeat: int, seed: int = 1) -> dict:
         "t_trig_ns": t_trig * 1e3,
         "pin_version": pin.__version__,
     }
+
+
+def library_flags() -> tuple[str, ...]:
+    """The flags ``dyngen generate --compile`` builds the library with on this machine."""
+    from dyngen.emit import library
+
+    return (*library.FLAGS, *library.vector_flags())
 
 
 def markdown(results: list[dict], states: int, repeat: int, load: tuple[float, float]) -> str:
@@ -235,14 +251,17 @@ def markdown(results: list[dict], states: int, repeat: int, load: tuple[float, f
         + "); trig = its sine and cosine part",
         "",
         "- library = the module running lib<name>_dynamics.so from `dyngen generate --compile` "
-        "(gcc -std=c99 -O2, no -march); NumPy = the same module without it; into out= = the "
+        f"(cc {' '.join(library_flags())}); NumPy = the same module without it; into out= = the "
         "library's batch written into one preallocated array reused by every repetition",
+        "- writing = the memory floor, µs per state: only filling an array of the batch's result "
+        "shape (ndarray.fill), fresh from np.empty (the kernel zeroes its pages on first touch) "
+        "or the reused one; a batch cannot cost less than writing its result",
         "",
         "## The module with its library (`--compile`)",
         "",
         "| robot | function | Pinocchio | µs Pinocchio | µs single | ratio | "
-        f"µs/state batch | ratio | ≤ {TARGET} | µs/state into out= | ratio |",
-        "|---|---|---|---:|---:|---:|---:|---:|:-:|---:|---:|",
+        f"µs/state batch | ratio | ≤ {TARGET} | writing | µs/state into out= | ratio | writing |",
+        "|---|---|---|---:|---:|---:|---:|---:|:-:|---:|---:|---:|---:|",
     ]
     for r in results:
         for name, row in r["rows"].items():
@@ -252,7 +271,9 @@ def markdown(results: list[dict], states: int, repeat: int, load: tuple[float, f
                 f"| {r['robot']} | {name} | {row['pinocchio']} | {row['pin_us']:.2f} | "
                 f"{row['single_c_us']:.2f} | {ratio_single:.2f} | {row['batch_c_us']:.3f} | "
                 f"{ratio_batch:.3f} | {'yes' if ratio_batch <= TARGET else 'no'} | "
-                f"{row['batch_out_us']:.3f} | {row['batch_out_us'] / row['pin_us']:.3f} |"
+                f"{row['write_fresh_us']:.3f} | "
+                f"{row['batch_out_us']:.3f} | {row['batch_out_us'] / row['pin_us']:.3f} | "
+                f"{row['write_reused_us']:.3f} |"
             )
     lines += [
         "",

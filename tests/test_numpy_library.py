@@ -20,6 +20,7 @@ import numpy as np
 import pytest
 from conftest import (
     ROBOTS,
+    ROOT,
     STRICT_C_FLAGS,
     load_module,
     optional_module,
@@ -29,7 +30,7 @@ from conftest import (
 from test_numpy_batched import check_batches, functions, states
 
 from dyngen.emit import library
-from dyngen.load import load_robot
+from dyngen.frontend import load_robot_file as load_robot
 from dyngen.testing import random_robot_yaml
 
 # Library against NumPy, relative to the quantity's scale: the same operations in the same
@@ -367,3 +368,83 @@ def test_out_receives_the_result_in_place(with_library, tmp_path):
     state = rng.uniform(-1, 1, (6, n))
     expected = module.gravity(state[:-1].copy())
     assert np.array_equal(module.gravity(state[:-1], out=state[1:]), expected)
+
+
+def test_a_public_urdf_through_the_library(tmp_path):
+    """The UR5 of example-robot-data (tests/data/urdf), a robot nobody here wrote: every
+    function through the library equals NumPy's, one state and a batch."""
+    module = compiled_module(ROOT / "tests" / "data" / "urdf" / "ur5.urdf", tmp_path)
+    assert_library_equals_numpy(module, 11)
+
+
+@pytest.mark.parametrize(
+    "machine, flags, expected",
+    [
+        ("x86_64", "fpu sse2 avx avx2 fma bmi2", library.X86_VECTOR_FLAGS),
+        ("AMD64", "avx2 fma", library.X86_VECTOR_FLAGS),
+        ("x86_64", "fpu sse2 avx fma", ()),  # no AVX2 (Sandy Bridge's AVX only)
+        ("x86_64", "fpu sse2 avx avx2", ()),  # no FMA
+        ("aarch64", "fp asimd", ()),  # FMA is in the base ISA there; nothing to add
+    ],
+)
+def test_vector_flags_follow_the_building_cpu(machine, flags, expected):
+    cpuinfo = f"processor\t: 0\nvendor_id\t: x\nflags\t\t: {flags}\n\nprocessor\t: 1\n"
+    assert library.vector_flags(machine, cpuinfo) == expected
+    assert library.vector_flags(machine, "processor\t: 0\n") == ()  # no flags line: portable
+
+
+def test_the_library_uses_the_vector_instructions_this_cpu_has(tmp_path):
+    """Built here with AVX2 and FMA if this CPU has them: the generated fma() calls are then
+    single instructions (vfmadd) in the library, which reports this CPU as able to run it."""
+    objdump = require_tool("objdump", "binutils")
+    module = compiled_module(ROBOTS[[p.stem for p in ROBOTS].index("puma560")], tmp_path)
+    text = subprocess.run(
+        [objdump, "-d", module.LIBRARY], capture_output=True, text=True, check=True
+    ).stdout
+    assert ("vfmadd" in text) == bool(library.vector_flags()), library.vector_flags()
+    assert module._LIB.puma560_library_cpu() == 1
+
+
+def test_a_library_for_a_cpu_this_one_is_not_is_refused(tmp_path):
+    """A library whose CPU check fails (built elsewhere with instructions this CPU lacks):
+    the module warns and computes with NumPy, before it calls anything else in it."""
+    gcc = require_tool("gcc")
+    robot = ROBOTS[[p.stem for p in ROBOTS].index("planar2r")]
+    assert generate(robot, tmp_path, "-t", "numpy").returncode == 0
+    identifier = library.read_id((tmp_path / "planar2r_dynamics.py").read_text())
+    (tmp_path / "other.c").write_text(
+        "int planar2r_library_cpu(void) { return 0; }\n"
+        f'const char *planar2r_library_id(void) {{ return "{identifier}"; }}\n'
+    )
+    name = library.library_name("planar2r")
+    subprocess.run([gcc, "-shared", "-fPIC", "other.c", "-o", name], cwd=tmp_path, check=True)
+    with pytest.warns(RuntimeWarning, match="vector instructions .* that this one lacks; rebuild"):
+        module = load_module(tmp_path / "planar2r_dynamics.py")
+    assert module.LIBRARY is None
+    assert module.gravity(np.array([0.3, -0.2])).shape == (2,)
+
+
+def test_single_states_in_threads_at_once(tmp_path):
+    """One state goes through a buffer taken from the function's free list: threads calling
+    at once (ctypes lets go of the GIL during the call) never share one, so every result is
+    its own state's."""
+    import threading
+
+    module = compiled_module(ROBOTS[[p.stem for p in ROBOTS].index("puma560")], tmp_path)
+    assert module._REGRESSOR.single_c
+    rng = np.random.default_rng(12)
+    qs = rng.uniform(-2, 2, (4, 200, 3, module.DOF))
+    expected = [[module.regressor(*state) for state in thread] for thread in qs]
+    results: list[list] = [[] for _ in qs]
+
+    def work(k):
+        results[k] = [module.regressor(*state) for state in qs[k]]
+
+    threads = [threading.Thread(target=work, args=(k,)) for k in range(len(qs))]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    for got, want in zip(results, expected, strict=True):
+        assert len(got) == len(want) and all(np.array_equal(a, b) for a, b in zip(got, want))
+    assert 1 <= len(module._REGRESSOR.io_free) <= len(qs)

@@ -43,10 +43,40 @@ ID_LENGTH = 16  # hex digits: 64 bits, against mixing up two builds, not against
 #: the flags the library is built with; $CFLAGS comes after them (a later -O wins)
 FLAGS = ("-std=c99", "-O2", "-fPIC", "-shared")
 
+#: added on an x86-64 Linux machine whose CPU has AVX2 and FMA (nearly every one since 2013):
+#: three-operand VEX instructions (no register copies) and the generated code's fma() as one
+#: instruction. The Panda's regressor goes from 4562 to 2649 instructions per state, its
+#: batch from 1.4 to 1.1 us per state. Without -march=native: the library stays portable
+#: across such CPUs, and it checks at load that the one running it has them
+#: (``<prefix>_library_cpu()`` in the batch file; the module falls back to NumPy with a
+#: warning otherwise). ``CFLAGS='-mno-avx2 -mno-fma'`` builds without them.
+X86_VECTOR_FLAGS = ("-mavx2", "-mfma")
+
 
 #: the shared library's file name suffix per ``sys.platform`` (the module has the same table)
 SUFFIXES = {"darwin": ".dylib", "win32": ".dll", "cygwin": ".dll"}
 DEFAULT_SUFFIX = ".so"
+
+
+def vector_flags(machine: str | None = None, cpuinfo: str | None = None) -> tuple[str, ...]:
+    """:data:`X86_VECTOR_FLAGS` if this machine (``platform.machine()``, the flags of
+    /proc/cpuinfo) is an x86-64 whose CPU has AVX2 and FMA, else none: the library is built
+    for the machine that builds it, which is where the module runs."""
+    import platform
+
+    machine = platform.machine() if machine is None else machine
+    if machine.lower() not in ("x86_64", "amd64"):
+        return ()
+    if cpuinfo is None:
+        try:
+            cpuinfo = Path("/proc/cpuinfo").read_text(encoding="ascii", errors="replace")
+        except OSError:  # not Linux: no way to ask here, so the portable build
+            return ()
+    for line in cpuinfo.splitlines():
+        key, _, value = line.partition(":")
+        if key.strip() == "flags":
+            return X86_VECTOR_FLAGS if {"avx2", "fma"} <= set(value.split()) else ()
+    return ()
 
 
 def library_stem(prefix: str) -> str:
@@ -116,8 +146,8 @@ def build(unit: CodeUnit, module_text: str, compiler: str | None = None) -> tupl
     """(file name, content) of the library for the NumPy module ``module_text``, compiled in
     a temporary folder that is removed afterwards (nothing is left behind on failure).
 
-    ``compiler``: default ``$CC``, else cc, gcc or clang; ``$CFLAGS`` is added to
-    :data:`FLAGS` (e.g. ``CFLAGS='-O3 -march=native'`` for this machine only).
+    ``compiler``: default ``$CC``, else cc, gcc or clang; the flags are :data:`FLAGS`, then
+    :func:`vector_flags`, then ``$CFLAGS`` (e.g. ``CFLAGS='-O3 -march=native'``).
     """
     from ..check import CompileError, find_compiler
 
@@ -134,6 +164,7 @@ def build(unit: CodeUnit, module_text: str, compiler: str | None = None) -> tupl
         command = [
             compiler,
             *FLAGS,
+            *vector_flags(),
             *shlex.split(os.environ.get("CFLAGS", "")),
             *sorted(f for f in texts if f.endswith(".c")),
             "-o",
