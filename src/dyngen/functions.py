@@ -19,6 +19,24 @@ REGRESSOR, BASE_REGRESSOR = "regressor", "base_regressor"  # N × P and N × r m
 POSE, JACOBIAN, SPATIAL = "pose", "jacobian", "spatial"  # 4 × 4, 6 × N and 6 (frames)
 
 
+#: A dimension of an output array: a count of the robot's (its degrees of freedom N, standard
+#: parameters P, base parameters r) or a number.
+DOF, STANDARD, BASE = "dof", "standard", "base"
+
+#: Per output kind, its array's dimensions, row-major: the one table every target's sizes,
+#: shapes and documentation follow (a SCALAR is returned, not written).
+DIMENSIONS: dict[str, tuple[str | int, ...]] = {
+    MATRIX: (DOF, DOF),
+    VECTOR: (DOF,),
+    SCALAR: (),
+    REGRESSOR: (DOF, STANDARD),
+    BASE_REGRESSOR: (DOF, BASE),
+    POSE: (4, 4),
+    JACOBIAN: (6, DOF),
+    SPATIAL: (6,),
+}
+
+
 class Output(NamedTuple):
     """One output of a generated function: its name and what it holds.
 

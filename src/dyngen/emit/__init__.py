@@ -14,7 +14,7 @@ no dates, no host names, stable order.
 from __future__ import annotations
 
 import importlib
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from enum import Enum
 from importlib import resources
 from typing import TYPE_CHECKING, Any
@@ -60,6 +60,9 @@ class CodeUnit:
     omitted: tuple[tuple[str, str], ...] = ()  # (function, why it is left out), for every target
     not_requested: tuple[str, ...] = ()  # functions left out by --functions
     equations: ClosedForm | None = None  # the simplified closed form, for latex and markdown
+    # what a backend derives from the whole unit once per run (the library's C sources, which
+    # the module's id and the --compile build both need)
+    memo: dict[str, object] = field(default_factory=dict, init=False, compare=False, repr=False)
 
 
 def joint_macros(robot: Robot) -> list[tuple[str, str]]:

@@ -18,15 +18,7 @@ from enum import Enum
 from typing import TYPE_CHECKING, Any, cast
 
 from ..expr import ADD, MUL, SUB
-from ..functions import (
-    BASE_REGRESSOR,
-    JACOBIAN,
-    MATRIX,
-    POSE,
-    REGRESSOR,
-    SPATIAL,
-    GeneratedFunction,
-)
+from ..functions import BASE, DIMENSIONS, DOF, STANDARD, GeneratedFunction
 from ..optimise import Assign, Input, Literal, Op, Program, Store, Temp, Term, Trig
 from .printers import CPrinter
 
@@ -76,16 +68,18 @@ def _angle_array(angles) -> str | None:
 
 
 def output_size(prefix: str, kind: str) -> str:
-    """The length of an output array of ``kind``, as a C expression of the header's macros."""
+    """The length of an output array of ``kind`` (:data:`functions.DIMENSIONS`), as a C
+    expression of the header's macros: its numbers multiplied out, then the counts."""
     p = prefix.upper()
-    return {
-        MATRIX: f"{p}_DOF * {p}_DOF",
-        REGRESSOR: f"{p}_DOF * {p}_NUM_STANDARD_PARAMETERS",
-        BASE_REGRESSOR: f"{p}_DOF * {p}_NUM_BASE_PARAMETERS",
-        POSE: "16",
-        JACOBIAN: f"6 * {p}_DOF",
-        SPATIAL: "6",
-    }.get(kind, f"{p}_DOF")
+    macros = {
+        DOF: f"{p}_DOF",
+        STANDARD: f"{p}_NUM_STANDARD_PARAMETERS",
+        BASE: f"{p}_NUM_BASE_PARAMETERS",
+    }
+    dimensions = DIMENSIONS[kind]
+    number = math.prod(d for d in dimensions if isinstance(d, int))
+    counts = [macros[d] for d in dimensions if isinstance(d, str)]
+    return " * ".join([str(number)] * (number != 1 or not counts) + counts)
 
 
 def c_signature(prefix: str, real: str, f: GeneratedFunction) -> str:

@@ -27,7 +27,7 @@ import subprocess
 import sys
 import tempfile
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, cast
 
 from .c import Precision, Trigonometry, output_size
 
@@ -114,7 +114,16 @@ def sources(unit: CodeUnit, identifier: str = ID_PLACEHOLDER) -> dict[str, str]:
     """File name → text of the C the library is built from: the C target in double
     precision with inline trigonometry (whatever the C target's own options), and the batch
     loops, which return ``identifier`` (the module's id; the placeholder while the id is
-    computed, see :func:`library_id`)."""
+    computed, see :func:`library_id`). Rendered once per unit (the module's id and the
+    build both need it; the Panda's takes 0.26 s), the id put in afterwards."""
+    key = "library sources"
+    if key not in unit.memo:
+        unit.memo[key] = _render_sources(unit)
+    texts = cast("dict[str, str]", unit.memo[key])
+    return {name: text.replace(ID_PLACEHOLDER, identifier) for name, text in texts.items()}
+
+
+def _render_sources(unit: CodeUnit) -> dict[str, str]:
     from . import Target, c, environment
 
     unit = dataclasses.replace(unit, precision=Precision.DOUBLE, trig=Trigonometry.INLINE)
@@ -127,7 +136,7 @@ def sources(unit: CodeUnit, identifier: str = ID_PLACEHOLDER) -> dict[str, str]:
             **variables,
             "files": names,
             "library": library_name(unit.prefix),
-            "library_id": identifier,
+            "library_id": ID_PLACEHOLDER,
             "output_sizes": lambda f: output_sizes(unit.prefix, f),
             "input_lengths": lambda f: [
                 f"{unit.prefix.upper()}_{'NUM_PARAMS' if a == 'params' else 'DOF'}"

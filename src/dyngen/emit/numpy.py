@@ -6,16 +6,15 @@ The module broadcasts over leading axes and also runs on JAX arrays and CasADi s
 
 from __future__ import annotations
 
+import math
 from typing import TYPE_CHECKING, Any
 
 from ..functions import (
-    BASE_REGRESSOR,
-    JACOBIAN,
+    BASE,
+    DIMENSIONS,
+    DOF,
     MATRIX,
-    POSE,
-    REGRESSOR,
-    SPATIAL,
-    VECTOR,
+    STANDARD,
     Function,
 )
 from .printers import NumpyPrinter, UfuncPrinter
@@ -33,16 +32,15 @@ def module_name(prefix: str) -> str:
 
 
 def _sizes(dof: int, standard: int, base: int) -> dict[str, tuple[int, str]]:
-    """Per output kind: its element count and the NumPy shape of one state's value (source)."""
-    return {
-        MATRIX: (dof * dof, f"(DOF, {dof})"),
-        VECTOR: (dof, "(DOF,)"),
-        REGRESSOR: (dof * standard, f"(DOF, {standard})"),
-        BASE_REGRESSOR: (dof * base, f"(DOF, {base})"),
-        POSE: (16, "(4, 4)"),
-        JACOBIAN: (6 * dof, "(6, DOF)"),
-        SPATIAL: (6, "(6,)"),
-    }
+    """Per output kind (:data:`functions.DIMENSIONS`): its element count and the NumPy shape
+    of one state's value, as source (N written as the module's DOF)."""
+    counts = {DOF: dof, STANDARD: standard, BASE: base}
+    sizes = {}
+    for kind, dimensions in DIMENSIONS.items():
+        shape = [counts[d] if isinstance(d, str) else d for d in dimensions]
+        text = ["DOF" if d == DOF else str(n) for d, n in zip(dimensions, shape, strict=True)]
+        sizes[kind] = (math.prod(shape), f"({', '.join(text)}{',' if len(text) == 1 else ''})")
+    return sizes
 
 
 def stacked(spec: Function) -> bool:
