@@ -260,20 +260,22 @@ def markdown(results: list[dict], states: int, repeat: int, load: tuple[float, f
         "## The module with its library (`--compile`)",
         "",
         "| robot | function | Pinocchio | µs Pinocchio | µs single | ratio | "
-        f"µs/state batch | ratio | ≤ {TARGET} | writing | µs/state into out= | ratio | writing |",
-        "|---|---|---|---:|---:|---:|---:|---:|:-:|---:|---:|---:|---:|",
+        f"µs/state batch | ratio | ≤ {TARGET} | writing | µs/state into out= | ratio | ≤ {TARGET} | "
+        "writing |",
+        "|---|---|---|---:|---:|---:|---:|---:|:-:|---:|---:|---:|:-:|---:|",
     ]
     for r in results:
         for name, row in r["rows"].items():
             ratio_single = row["single_c_us"] / row["pin_us"]
             ratio_batch = row["batch_c_us"] / row["pin_us"]
+            ratio_out = row["batch_out_us"] / row["pin_us"]
             lines.append(
                 f"| {r['robot']} | {name} | {row['pinocchio']} | {row['pin_us']:.2f} | "
                 f"{row['single_c_us']:.2f} | {ratio_single:.2f} | {row['batch_c_us']:.3f} | "
                 f"{ratio_batch:.3f} | {'yes' if ratio_batch <= TARGET else 'no'} | "
                 f"{row['write_fresh_us']:.3f} | "
-                f"{row['batch_out_us']:.3f} | {row['batch_out_us'] / row['pin_us']:.3f} | "
-                f"{row['write_reused_us']:.3f} |"
+                f"{row['batch_out_us']:.3f} | {ratio_out:.3f} | "
+                f"{'yes' if ratio_out <= TARGET else 'no'} | {row['write_reused_us']:.3f} |"
             )
     lines += [
         "",

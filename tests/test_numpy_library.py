@@ -448,3 +448,37 @@ def test_single_states_in_threads_at_once(tmp_path):
     for got, want in zip(results, expected, strict=True):
         assert len(got) == len(want) and all(np.array_equal(a, b) for a, b in zip(got, want))
     assert 1 <= len(module._REGRESSOR.io_free) <= len(qs)
+
+
+def test_the_library_leaves_structural_zeros_unwritten(tmp_path):
+    """The library's copy of the C writes only the elements that are not always zero (the
+    C target writes all); its batch loops zero the rest: into a NaN-filled out=, through a
+    fresh result and through one state alike, the zeros are there."""
+    from dyngen import pipeline
+    from dyngen.emit import c
+
+    robot = ROBOTS[[p.stem for p in ROBOTS].index("puma560")]
+    unit = pipeline.code_unit(load_robot(robot).robot, pipeline.GenerateConfig())
+    zero = re.compile(r"\[\d+\] = 0\.0;")
+
+    def regressor_body(text):
+        start = text.index("void puma560_regressor(")
+        return text[start : text.index("\n}\n", start)]
+
+    target = regressor_body(c.render(pipeline.Target.C, unit)["puma560_dynamics.c"])
+    built = regressor_body(library.sources(unit)["puma560_dynamics.c"])
+    assert len(zero.findall(target)) > 100 and not zero.findall(built)
+    module = compiled_module(robot, tmp_path)
+    rng = np.random.default_rng(13)
+    q, qd, qdd = rng.uniform(-1, 1, (3, 5, module.DOF))
+    module.use_library(False)
+    expected = module.regressor(q, qd, qdd)
+    module.use_library(True)
+    always = np.all(expected == 0, axis=0)  # zero in every state: the structural zeros
+    assert module._REGRESSOR.zeros and always.sum() > 100
+    out = np.full(expected.shape, np.nan)
+    results = [module.regressor(q, qd, qdd), module.regressor(q, qd, qdd, out=out)]
+    results.append(np.array([module.regressor(*state) for state in zip(q, qd, qdd)]))
+    for got in results:
+        assert np.all(got[:, always] == 0) and not np.isnan(got).any()
+        assert np.max(np.abs(got - expected)) <= RTOL * max(1.0, np.max(np.abs(expected)))

@@ -10,6 +10,7 @@ and orders those to keep few temporaries live at once (:func:`dyngen.emit.c.stat
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 
@@ -70,6 +71,16 @@ class Store:
     array: str
     index: int
     term: Term
+
+    @property
+    def zero(self) -> bool:
+        """The element is +0.0 whatever the inputs (a structural zero: a regressor's columns
+        of links past its joint, a revolute joint's rows of a Jacobian)."""
+        return (
+            isinstance(self.term, Literal)
+            and self.term.value == 0.0
+            and math.copysign(1.0, self.term.value) > 0
+        )
 
 
 @dataclass(frozen=True)

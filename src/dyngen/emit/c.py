@@ -93,8 +93,13 @@ def c_signature(prefix: str, real: str, f: GeneratedFunction) -> str:
     return f"void {name}({', '.join([*args, *outputs])})"
 
 
-def context(unit: CodeUnit) -> dict[str, Any]:
-    """The C templates' variables: the shared ones and the C-only ones."""
+def context(unit: CodeUnit, zero_stores: bool = True) -> dict[str, Any]:
+    """The C templates' variables: the shared ones and the C-only ones.
+
+    ``zero_stores=False`` (the NumPy module's library only): the functions leave their
+    structural zeros (:attr:`Store.zero`) unwritten, and whoever calls them zeroes the output
+    arrays first, once per array; the Panda's regressor then stores 283 elements instead of
+    686. The C target writes every element: its caller's arrays are its own."""
     from . import shared_context
 
     real = Precision(unit.precision).value  # the templates read plain strings
@@ -110,16 +115,22 @@ def context(unit: CodeUnit) -> dict[str, Any]:
         ],
         "angle_array": _angle_array,
         "files": file_names(unit.prefix),
-        "statements": lambda program, name: statements(program, FUSE_SHARED_PRODUCTS.get(name)),
+        "statements": lambda program, name: [
+            s
+            for s in statements(program, FUSE_SHARED_PRODUCTS.get(name))
+            if zero_stores or not (isinstance(s, Store) and s.zero)
+        ],
+        "zero_stores": zero_stores,
     }
 
 
-def render(target: Target, unit: CodeUnit) -> dict[str, str]:
-    """File name → content of the header and the source."""
+def render(target: Target, unit: CodeUnit, zero_stores: bool = True) -> dict[str, str]:
+    """File name → content of the header and the source (``zero_stores``: see
+    :func:`context`)."""
     from . import environment
 
     env = environment()
-    variables = context(unit)
+    variables = context(unit, zero_stores)
     env.filters["literal"] = variables["literal"]
     rendered = {}
     # the C source first: the header's linking note lists the libm functions it calls

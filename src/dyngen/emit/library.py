@@ -110,6 +110,12 @@ def output_sizes(prefix: str, f: GeneratedFunction) -> list[str]:
     return [output_size(prefix, o.kind) for o in f.spec.outputs]
 
 
+def skips_zeros(f: GeneratedFunction) -> bool:
+    """Whether the library's ``f`` leaves elements unwritten (its structural zeros), so that
+    its outputs must be zeroed before it is called."""
+    return any(s.zero for s in f.program.stores)
+
+
 def sources(unit: CodeUnit, identifier: str = ID_PLACEHOLDER) -> dict[str, str]:
     """File name → text of the C the library is built from: the C target in double
     precision with inline trigonometry (whatever the C target's own options), and the batch
@@ -127,7 +133,7 @@ def _render_sources(unit: CodeUnit) -> dict[str, str]:
     from . import Target, c, environment
 
     unit = dataclasses.replace(unit, precision=Precision.DOUBLE, trig=Trigonometry.INLINE)
-    files = c.render(Target.C, unit)
+    files = c.render(Target.C, unit, zero_stores=False)
     env = environment()
     variables = c.context(unit)
     names = {**variables["files"], "batch": f"{unit.prefix}_dynamics_batch.c"}
@@ -138,6 +144,7 @@ def _render_sources(unit: CodeUnit) -> dict[str, str]:
             "library": library_name(unit.prefix),
             "library_id": ID_PLACEHOLDER,
             "output_sizes": lambda f: output_sizes(unit.prefix, f),
+            "skips_zeros": skips_zeros,
             "input_lengths": lambda f: [
                 f"{unit.prefix.upper()}_{'NUM_PARAMS' if a == 'params' else 'DOF'}"
                 for a in f.inputs
