@@ -207,7 +207,7 @@ def main() -> None:
     "compile_library",
     is_flag=True,
     help="Also build lib<name>_dynamics.so beside the NumPy module with this machine's C compiler "
-    "($CC, $CFLAGS): the module then runs NumPy calls in it, batches 1.5-4 times faster per state.",
+    "($CC, $CFLAGS): the module then runs NumPy calls in it, batches 3-5 times faster per state.",
 )
 @click.option(
     "--check",
