@@ -52,6 +52,7 @@ TOOL_PACKAGES = {
     "arm-none-eabi-gcc": "gcc-arm-none-eabi",
     "qemu-system-arm": "qemu-system-arm",
     "cppcheck": "cppcheck",
+    "objdump": "binutils",
 }
 
 # Generated, compiled and compared in the quick tier; the other bundled robots only in the

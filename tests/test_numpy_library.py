@@ -396,7 +396,7 @@ def test_vector_flags_follow_the_building_cpu(machine, flags, expected):
 def test_the_library_uses_the_vector_instructions_this_cpu_has(tmp_path):
     """Built here with AVX2 and FMA if this CPU has them: the generated fma() calls are then
     single instructions (vfmadd) in the library, which reports this CPU as able to run it."""
-    objdump = require_tool("objdump", "binutils")
+    objdump = require_tool("objdump")
     module = compiled_module(ROBOTS[[p.stem for p in ROBOTS].index("puma560")], tmp_path)
     text = subprocess.run(
         [objdump, "-d", module.LIBRARY], capture_output=True, text=True, check=True
