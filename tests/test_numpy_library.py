@@ -15,6 +15,7 @@ import re
 import subprocess
 import sys
 import warnings
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -251,12 +252,26 @@ def test_frame_names_cannot_clash_with_the_library_s_entries(tmp_path):
 
 
 def test_library_source_is_warning_free_under_the_strict_flags(tmp_path):
-    robot = ROBOTS[[p.stem for p in ROBOTS].index("cylindrical3")]
-    env = {**os.environ, "CFLAGS": " ".join((*STRICT_C_FLAGS, "-O1"))}
+    """Under -Wall -Wextra -Wpedantic -Werror: the prismatic cylindrical3, and planar2r with
+    gravity normal to its plane, every frame and the derivatives, so that whole outputs are
+    structural zeros the library leaves unwritten (G, the potential energy, parts of the
+    derivatives and of the frames' functions) and their parameters go unused."""
     require_tool("gcc")
+    env = {**os.environ, "CFLAGS": " ".join((*STRICT_C_FLAGS, "-O1"))}
+    robot = ROBOTS[[p.stem for p in ROBOTS].index("cylindrical3")]
     proc = generate(robot, tmp_path, "--compile", env=env)
     assert proc.returncode == 0 and not proc.stderr, proc.stderr
     assert (tmp_path / library.library_name("cylindrical3")).is_file()
+    flat = tmp_path / "flat" / "planar2r.yaml"
+    flat.parent.mkdir()
+    text = ROBOTS[[p.stem for p in ROBOTS].index("planar2r")].read_text()
+    flat.write_text(text.replace("gravity: [0, -9.81, 0]", "gravity: [0, 0, -9.81]", 1))
+    args = ("--compile", "--derivatives", "--frames", "link1,link2")
+    proc = generate(flat, flat.parent, *args, env=env)
+    assert proc.returncode == 0 and not proc.stderr, proc.stderr
+    module = load_module(flat.parent / "planar2r_dynamics.py")
+    assert module.LIBRARY and module.potential_energy(np.array([0.3, 0.2])) == 0.0
+    assert not module.gravity(np.array([[0.3, 0.2]] * 3)).any()
 
 
 @pytest.mark.parametrize(
@@ -393,10 +408,11 @@ def test_vector_flags_follow_the_building_cpu(machine, flags, expected):
     assert library.vector_flags(machine, "processor\t: 0\n") == ()  # no flags line: portable
 
 
-def test_the_library_uses_the_vector_instructions_this_cpu_has(tmp_path):
+def test_the_library_uses_the_vector_instructions_this_cpu_has(tmp_path, monkeypatch):
     """Built here with AVX2 and FMA if this CPU has them: the generated fma() calls are then
     single instructions (vfmadd) in the library, which reports this CPU as able to run it."""
     objdump = require_tool("objdump")
+    monkeypatch.delenv("CFLAGS", raising=False)  # the default build, whatever the caller's
     module = compiled_module(ROBOTS[[p.stem for p in ROBOTS].index("puma560")], tmp_path)
     text = subprocess.run(
         [objdump, "-d", module.LIBRARY], capture_output=True, text=True, check=True
@@ -418,10 +434,53 @@ def test_a_library_for_a_cpu_this_one_is_not_is_refused(tmp_path):
     )
     name = library.library_name("planar2r")
     subprocess.run([gcc, "-shared", "-fPIC", "other.c", "-o", name], cwd=tmp_path, check=True)
-    with pytest.warns(RuntimeWarning, match="vector instructions .* that this one lacks; rebuild"):
+    with pytest.warns(RuntimeWarning, match="compiled for instructions this CPU lacks .* rebuild"):
         module = load_module(tmp_path / "planar2r_dynamics.py")
     assert module.LIBRARY is None
     assert module.gravity(np.array([0.3, -0.2])).shape == (2,)
+
+
+def test_the_library_s_own_cpu_check_answers_for_this_cpu(tmp_path):
+    """Built with AVX-512 (CFLAGS=-mavx512f), the library's own <prefix>_library_cpu()
+    answers for the CPU it runs on: on one without AVX-512 (this machine) the module warns
+    and computes with NumPy; on one with it, the library loads."""
+    import platform
+
+    if platform.machine().lower() not in ("x86_64", "amd64"):  # nothing to build: no AVX
+        assert library.vector_flags() == ()
+        return
+    require_tool("gcc")
+    robot = ROBOTS[[p.stem for p in ROBOTS].index("planar2r")]
+    env = {**os.environ, "CFLAGS": "-mavx512f"}
+    proc = generate(robot, tmp_path, "-t", "numpy", "--compile", env=env)
+    assert proc.returncode == 0, proc.stderr
+    info = Path("/proc/cpuinfo")
+    if info.exists() and "avx512f" in info.read_text().split():
+        with warnings.catch_warnings():
+            warnings.simplefilter("error")
+            module = load_module(tmp_path / "planar2r_dynamics.py")
+        assert module.LIBRARY and module._LIB.planar2r_library_cpu() == 1
+    else:
+        with pytest.warns(RuntimeWarning, match="compiled for instructions this CPU lacks"):
+            module = load_module(tmp_path / "planar2r_dynamics.py")
+        assert module.LIBRARY is None
+    assert module.mass_matrix(np.array([0.3, -0.2])).shape == (2, 2)
+
+
+def test_a_library_of_an_earlier_dyngen_asks_for_a_rebuild(tmp_path):
+    """A library without the CPU check (built by an earlier dyngen): refused as another
+    version's, with the rebuild advice."""
+    gcc = require_tool("gcc")
+    robot = ROBOTS[[p.stem for p in ROBOTS].index("planar2r")]
+    assert generate(robot, tmp_path, "-t", "numpy").returncode == 0
+    identifier = library.read_id((tmp_path / "planar2r_dynamics.py").read_text())
+    (tmp_path / "old.c").write_text(
+        f'const char *planar2r_library_id(void) {{ return "{identifier}"; }}\n'
+    )
+    name = library.library_name("planar2r")
+    subprocess.run([gcc, "-shared", "-fPIC", "old.c", "-o", name], cwd=tmp_path, check=True)
+    with pytest.warns(RuntimeWarning, match="built for another version of this module"):
+        assert load_module(tmp_path / "planar2r_dynamics.py").LIBRARY is None
 
 
 def test_single_states_in_threads_at_once(tmp_path):

@@ -23,8 +23,8 @@ POSE, JACOBIAN, SPATIAL = "pose", "jacobian", "spatial"  # 4 × 4, 6 × N and 6 
 #: parameters P, base parameters r) or a number.
 DOF, STANDARD, BASE = "dof", "standard", "base"
 
-#: Per output kind, its array's dimensions, row-major: the one table every target's sizes,
-#: shapes and documentation follow (a SCALAR is returned, not written).
+#: Per output kind, its array's dimensions, row-major: the one table the C sizes and the
+#: NumPy shapes are printed from (a SCALAR is returned, not written).
 DIMENSIONS: dict[str, tuple[str | int, ...]] = {
     MATRIX: (DOF, DOF),
     VECTOR: (DOF,),

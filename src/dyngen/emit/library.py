@@ -111,9 +111,10 @@ def output_sizes(prefix: str, f: GeneratedFunction) -> list[str]:
 
 
 def skips_zeros(f: GeneratedFunction) -> bool:
-    """Whether the library's ``f`` leaves elements unwritten (its structural zeros), so that
-    its outputs must be zeroed before it is called."""
-    return any(s.zero for s in f.program.stores)
+    """Whether the library's ``f`` leaves elements of its output arrays unwritten (its
+    structural zeros), so that they must be zeroed before it is called. A scalar function
+    returns its value, zero or not: never."""
+    return not f.spec.scalar and any(s.zero for s in f.program.stores)
 
 
 def sources(unit: CodeUnit, identifier: str = ID_PLACEHOLDER) -> dict[str, str]:
@@ -163,7 +164,9 @@ def build(unit: CodeUnit, module_text: str, compiler: str | None = None) -> tupl
     a temporary folder that is removed afterwards (nothing is left behind on failure).
 
     ``compiler``: default ``$CC``, else cc, gcc or clang; the flags are :data:`FLAGS`, then
-    :func:`vector_flags`, then ``$CFLAGS`` (e.g. ``CFLAGS='-O3 -march=native'``).
+    :func:`vector_flags`, then ``$CFLAGS`` (e.g. ``CFLAGS='-O3 -march=native'``, code for
+    this CPU only: the library's CPU check covers AVX, AVX2, FMA and AVX-512F, not every
+    extension -march may enable).
     """
     from ..check import CompileError, find_compiler
 

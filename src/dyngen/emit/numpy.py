@@ -96,13 +96,22 @@ def context(unit: CodeUnit) -> dict[str, Any]:
 def render(target: Target, unit: CodeUnit) -> dict[str, str]:
     """File name → content of the module."""
     from . import environment
-    from .library import DEFAULT_SUFFIX, ID_PLACEHOLDER, SUFFIXES, library_id, library_stem, sources
+    from .library import (
+        DEFAULT_SUFFIX,
+        ID_PLACEHOLDER,
+        SUFFIXES,
+        library_id,
+        library_stem,
+        skips_zeros,
+        sources,
+    )
 
     env = environment()
     variables = context(unit)
     variables["library_stem"] = library_stem(unit.prefix)  # the module adds its platform's suffix
     variables["library_suffixes"] = (SUFFIXES, DEFAULT_SUFFIX)
     variables["library_id"] = ID_PLACEHOLDER
+    variables["skips_zeros"] = skips_zeros  # the library's C leaves those zeros unwritten
     env.filters["literal"] = variables["literal"]
     files = {}
     for template, name in TEMPLATES:
