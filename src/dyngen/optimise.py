@@ -74,8 +74,8 @@ class Store:
 
     @property
     def zero(self) -> bool:
-        """The element is +0.0 whatever the inputs (a structural zero: a regressor's columns
-        of links past its joint, a revolute joint's rows of a Jacobian)."""
+        """The element is +0.0 whatever the inputs (a structural zero: in a regressor's row,
+        the columns of the links nearer the base than that row's joint, which do not load it)."""
         return (
             isinstance(self.term, Literal)
             and self.term.value == 0.0

@@ -45,8 +45,8 @@ FLAGS = ("-std=c99", "-O2", "-fPIC", "-shared")
 
 #: added on an x86-64 Linux machine whose CPU has AVX2 and FMA (nearly every one since 2013):
 #: three-operand VEX instructions (no register copies) and the generated code's fma() as one
-#: instruction. The Panda's regressor goes from 4562 to 2649 instructions per state, its
-#: batch from 1.4 to 1.1 us per state. Without -march=native: the library stays portable
+#: instruction. The Panda's regressor's batch loop goes from 5034 to 3104 instructions per
+#: state (bench/library.py), from 1.4 to 1.1 us per state. Without -march=native: the library stays portable
 #: across such CPUs, and it checks at load that the one running it has them
 #: (``<prefix>_library_cpu()`` in the batch file; the module falls back to NumPy with a
 #: warning otherwise). ``CFLAGS='-mno-avx2 -mno-fma'`` builds without them.
